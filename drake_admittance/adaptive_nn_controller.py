@@ -1,0 +1,259 @@
+"""Adaptive RBF neural-network controller (eqs. 25–26, 31–32)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from drake_admittance.controller_base import ControllerBase
+from drake_admittance.rbf import RbfConfig, RbfFeatures
+from drake_admittance.validation import per_joint, require_nonnegative, require_positive
+
+ROBUST_TERMS = ("sign", "boundary_layer", "none")
+
+
+@dataclass
+class NetworkGains:
+    """Learning rate Θ and σ-modification δ of one network, per joint (row i)."""
+
+    theta: list[float] = field(default_factory=lambda: [0.01])
+    delta: list[float] = field(default_factory=lambda: [15.0])
+
+
+@dataclass
+class AdaptiveNNConfig:
+    """Gains of the adaptive RBF controller; the defaults are the paper's
+    (section IV-A) where they are scalar."""
+
+    # Sliding-variable gain K [1/s] in e_v = ė_q + K e_q.
+    K: list[float] = field(default_factory=lambda: [10.0])
+    # Feedback gain K_v [N·m·s/rad]; Baxter: [5, 6, 5, 4, 1, 1, 1].
+    K_v: list[float] = field(default_factory=lambda: [5.0])
+    # Robust gain K_s [N·m].
+    K_s: list[float] = field(default_factory=lambda: [2.0])
+    # "sign": the literal K_s sgn(e_v); "boundary_layer": K_s tanh(e_v / φ);
+    # "none": no robust term.
+    robust_term: str = "boundary_layer"
+    # Boundary-layer width φ [rad/s].
+    boundary_width: float = 0.05
+    # Coefficient of e_q in eq. (26). +1 makes the Lyapunov cross terms cancel
+    # (see AdaptiveNNController); the paper prints −1.
+    e_q_coupling: float = 1.0
+    # Subtract the estimated external torque, as eq. (26) does.
+    tau_ext_feedforward: bool = True
+    D: NetworkGains = field(default_factory=NetworkGains)
+    C: NetworkGains = field(default_factory=NetworkGains)
+    G: NetworkGains = field(default_factory=NetworkGains)
+    rbf: RbfConfig = field(default_factory=RbfConfig)
+
+
+def _robust(kind: str, K_s: np.ndarray, e_v: np.ndarray, width: float) -> np.ndarray:
+    if kind == "sign":
+        return K_s * np.sign(e_v)
+    if kind == "boundary_layer":
+        return K_s * np.tanh(e_v / width)
+    return np.zeros_like(e_v)
+
+
+def validate_robust(kind: str, width: float, where: str) -> None:
+    if kind not in ROBUST_TERMS:
+        raise ValueError(
+            f"{where}.robust_term: must be one of {', '.join(ROBUST_TERMS)}, got '{kind}'"
+        )
+    require_positive([width], f"{where}.boundary_width")
+
+
+def position_ranges(
+    rbf: RbfConfig, limits: tuple[np.ndarray, np.ndarray], n: int, where: str
+) -> tuple[np.ndarray, np.ndarray]:
+    """The RBF position range: the config's, or the joint limits (±π where
+    infinite)."""
+    if rbf.q_min or rbf.q_max:
+        lower = per_joint(rbf.q_min, n, f"{where}.rbf.q_min")
+        upper = per_joint(rbf.q_max, n, f"{where}.rbf.q_max")
+    else:
+        lower = np.where(np.isfinite(limits[0]), limits[0], -np.pi)
+        upper = np.where(np.isfinite(limits[1]), limits[1], np.pi)
+    if np.any(~(upper > lower)):
+        raise ValueError(f"{where}.rbf: q_min must be < q_max on every joint")
+    require_positive([rbf.v_max], f"{where}.rbf.v_max")
+    return lower, upper
+
+
+class AdaptiveNNController(ControllerBase):
+    """Adaptive RBF neural-network tracking controller with saturation
+    compensation and external-torque feed-forward.
+
+    Errors (eq. 25), with q_r the reference from the admittance model::
+
+        e_q = q_r − q,  α = q̇_r + K e_q,  e_v = α − q̇ = ė_q + K e_q,
+        α̇ = q̈_r + K (q̇_r − q̇).
+
+    Control law (eq. 26, coupling sign corrected)::
+
+        τ = +e_q + D̂ α̇ + Ĉ α + Ĝ − τ̂_ext + K_v (e_v + ξ) + K_s sgn(e_v)
+
+    Networks (eq. 31), layout of the weights (state vector, in this order):
+
+    - Ŵ_D: n·n·m entries, ŵ_D[i, j, :] ∈ Rᵐ, D̂_ij = ŵ_D[i, j]ᵀ S(q);
+    - Ŵ_C: n·n·m entries, Ĉ_ij = ŵ_C[i, j]ᵀ S_C(q, q̇);
+    - Ŵ_G: n·m entries, Ĝ_i = ŵ_G[i]ᵀ S(q);
+
+    each flattened in C order. Update laws (eq. 32 with σ-modification −δŴ,
+    since the printed −δW̃ needs the unknown ideal weights)::
+
+        dŵ_D[i, j]/dt = Θ_D,i (S(q) α̇_j e_v,i − δ_D,i ŵ_D[i, j])
+        dŵ_C[i, j]/dt = Θ_C,i (S_C(q, q̇) α_j e_v,i − δ_C,i ŵ_C[i, j])
+        dŵ_G[i]/dt    = Θ_G,i (S(q) e_v,i − δ_G,i ŵ_G[i])
+
+    **Derivation of the e_q sign.** With the robot D q̈ + C q̇ + G = τ_a +
+    τ_ext (friction folded into the unknown model), τ_a = τ + Δτ and
+    e_v = α − q̇::
+
+        D ė_v = D α̇ + C α + G − C e_v − τ − Δτ − τ_ext.
+
+    Substituting τ with the coupling term s·e_q::
+
+        D ė_v = −D̃ α̇ − C̃ α − G̃ − C e_v − s e_q − K_v(e_v + ξ)
+                − K_s sgn(e_v) − Δτ − Δτ_e,
+
+    with X̃ = X̂ − X and Δτ_e = τ_ext − τ̂_ext. For
+    V = ½ e_qᵀe_q + ½ e_vᵀ D e_v + ½ ξᵀξ + Σ ½ tr(W̃ᵀΘ⁻¹W̃), using
+    ė_q = e_v − K e_q and the skew symmetry of Ḋ − 2C::
+
+        V̇ = −e_qᵀK e_q + e_qᵀe_v − s e_vᵀe_q − e_vᵀK_v(e_v + ξ) − … ,
+
+    so the cross terms cancel only for s = +1; the printed −e_q would
+    double them instead. The network terms −e_vᵀW̃ᵀSα̇ cancel against
+    tr(W̃ᵀΘ⁻¹ dŴ/dt) with the update laws above. ``e_q_coupling`` keeps the
+    printed sign available for ablation.
+
+    The robust term is the literal K_s sgn(e_v) (``robust_term: sign``), or
+    the boundary layer K_s tanh(e_v/φ) that practitioners use.
+
+    Ports: the controller contract (see ``controller_base``); ``tau``
+    depends on every input and the weights, ``e_v`` on q_r, v_r and x. An
+    extra output ``weights_norm`` [3] gives the Frobenius norms of Ŵ_D, Ŵ_C
+    and Ŵ_G.
+
+    State: the weights [Ŵ_D, Ŵ_C, Ŵ_G], 2n²m + nm entries, Ŵ(0) = 0.
+    """
+
+    def __init__(
+        self,
+        n: int,
+        config: AdaptiveNNConfig,
+        position_limits: tuple[np.ndarray, np.ndarray],
+        where: str = "controller",
+    ):
+        K = per_joint(config.K, n, f"{where}.K")
+        require_positive(K, f"{where}.K")
+        super().__init__(n, K)
+        self._K_v = per_joint(config.K_v, n, f"{where}.K_v")
+        require_positive(self._K_v, f"{where}.K_v")
+        self._K_s = per_joint(config.K_s, n, f"{where}.K_s")
+        require_nonnegative(self._K_s, f"{where}.K_s")
+        validate_robust(config.robust_term, config.boundary_width, where)
+        self._robust_kind = config.robust_term
+        self._phi = float(config.boundary_width)
+        self._s = float(config.e_q_coupling)
+        self._feedforward = bool(config.tau_ext_feedforward)
+        gains = {}
+        for name in ("D", "C", "G"):
+            g = getattr(config, name)
+            theta = per_joint(g.theta, n, f"{where}.{name}.theta")
+            require_positive(theta, f"{where}.{name}.theta")
+            delta = per_joint(g.delta, n, f"{where}.{name}.delta")
+            require_nonnegative(delta, f"{where}.{name}.delta")
+            gains[name] = (theta, delta)
+        self._gains = gains
+
+        lower, upper = position_ranges(config.rbf, position_limits, n, where)
+        v_max = np.full(n, config.rbf.v_max)
+        self.features_q = RbfFeatures(lower, upper, config.rbf.num_nodes, config.rbf.width_factor)
+        self.features_qv = RbfFeatures(
+            np.concatenate([lower, -v_max]),
+            np.concatenate([upper, v_max]),
+            config.rbf.num_nodes,
+            config.rbf.width_factor,
+        )
+        m = config.rbf.num_nodes
+        self._m = m
+        self._sizes = (n * n * m, n * n * m, n * m)
+        num_weights = sum(self._sizes)
+        self.DeclareContinuousState(num_weights)
+        self._declare_outputs(
+            self._tickets(self._q_r, self._v_r, self._a_r, self._x, self._tau_ext_hat, self._xi)
+            | {self.xc_ticket()}
+        )
+        self.DeclareVectorOutputPort(
+            "weights_norm",
+            3,
+            lambda context, output: output.SetFromVector(
+                self.weight_norms(context.get_continuous_state_vector().CopyToVector())
+            ),
+            prerequisites_of_calc={self.xc_ticket()},
+        )
+
+    @property
+    def num_nodes(self) -> int:
+        return self._m
+
+    def weights(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(Ŵ_D [n, n, m], Ŵ_C [n, n, m], Ŵ_G [n, m]) from the context."""
+        return self.unpack(context.get_continuous_state_vector().CopyToVector())
+
+    def unpack(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        n, m = self._n, self._m
+        a, b, _ = self._sizes
+        return (
+            w[:a].reshape(n, n, m),
+            w[a : a + b].reshape(n, n, m),
+            w[a + b :].reshape(n, m),
+        )
+
+    def weight_norms(self, w: np.ndarray) -> np.ndarray:
+        """[‖Ŵ_D‖, ‖Ŵ_C‖, ‖Ŵ_G‖] (Frobenius) of a weight vector."""
+        return np.array([np.linalg.norm(part) for part in self.unpack(w)])
+
+    def _terms(self, context):
+        err = self.errors(context)
+        q, v = err["q"], err["v"]
+        S_q = self.features_q(q)
+        S_qv = self.features_qv(np.concatenate([q, v]))
+        W_D, W_C, W_G = self.weights(context)
+        return err, S_q, S_qv, W_D, W_C, W_G
+
+    def CalcTorque(self, context) -> np.ndarray:
+        err, S_q, S_qv, W_D, W_C, W_G = self._terms(context)
+        D_hat = W_D @ S_q
+        C_hat = W_C @ S_qv
+        G_hat = W_G @ S_q
+        e_v = err["e_v"]
+        tau = (
+            self._s * err["e_q"]
+            + D_hat @ err["alpha_dot"]
+            + C_hat @ err["alpha"]
+            + G_hat
+            + self._K_v * (e_v + self._xi.Eval(context))
+            + _robust(self._robust_kind, self._K_s, e_v, self._phi)
+        )
+        if self._feedforward:
+            tau = tau - self._tau_ext_hat.Eval(context)
+        return tau
+
+    def DoCalcTimeDerivatives(self, context, derivatives) -> None:
+        err, S_q, S_qv, W_D, W_C, W_G = self._terms(context)
+        e_v = err["e_v"]
+        (th_D, de_D), (th_C, de_C), (th_G, de_G) = (self._gains[k] for k in "DCG")
+        dW_D = th_D[:, None, None] * (
+            np.einsum("i,j,k->ijk", e_v, err["alpha_dot"], S_q) - de_D[:, None, None] * W_D
+        )
+        dW_C = th_C[:, None, None] * (
+            np.einsum("i,j,k->ijk", e_v, err["alpha"], S_qv) - de_C[:, None, None] * W_C
+        )
+        dW_G = th_G[:, None] * (np.outer(e_v, S_q) - de_G[:, None] * W_G)
+        derivatives.get_mutable_vector().SetFromVector(
+            np.concatenate([dW_D.ravel(), dW_C.ravel(), dW_G.ravel()])
+        )

@@ -1,0 +1,322 @@
+"""Wires the whole scheme into one closed-loop Drake diagram.
+
+    trajectory ─q_d,v_d,a_d─▶ admittance ─q_r,v_r,a_r─▶ controller ─τ─▶ saturation
+        ─Sat(τ)─▶ [gravity compensation] ─τ_a─▶ plant
+    plant state ─▶ observer ◀─ τ_a;  observer ─τ̂_ext─▶ admittance, controller
+    controller e_v, saturation Δτ ─▶ compensator ─ξ─▶ controller
+
+Every slot is chosen through :class:`DiagramConfig`, or replaced by a
+LeafSystem a script passes in ``custom``. The port names are the contract:
+
+=============  ==========================================  ===================
+slot           inputs                                      outputs
+=============  ==========================================  ===================
+observer       ``x`` [2n], ``tau_applied`` [n]             ``tau_ext_hat`` [n]
+admittance     ``q_d``, ``v_d``, ``a_d``, ``tau_ext_hat``  ``q_r``, ``v_r``,
+                                                           ``a_r``
+controller     ``q_r``, ``v_r``, ``a_r``, ``x``,           ``tau``, ``e_v``
+               ``tau_ext_hat``, ``xi``
+compensator    ``e_v``, ``delta_tau``                      ``xi``
+=============  ==========================================  ===================
+
+Units: rad, rad/s, rad/s², N·m; x = [q, q̇]. A custom system may declare
+only the inputs it needs among those listed.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.systems.framework import Context, Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import ConstantVectorSource, VectorLogSink
+
+from drake_admittance.adaptive_impedance import AdaptiveImpedanceConfig, AdaptiveImpedanceController
+from drake_admittance.adaptive_nn_controller import AdaptiveNNConfig, AdaptiveNNController
+from drake_admittance.admittance import AdmittanceConfig, JointAdmittance
+from drake_admittance.computed_torque import ComputedTorqueConfig, ComputedTorqueController
+from drake_admittance.external_torque import ExternalTorqueConfig, ExternalTorqueSource
+from drake_admittance.gravity_compensation import GravityCompensation
+from drake_admittance.momentum_observer import MomentumObserver, MomentumObserverConfig
+from drake_admittance.nominal_model import NominalModel
+from drake_admittance.pd_gravity import PdGravityConfig, PdGravityController
+from drake_admittance.plant import (
+    PlantConfig,
+    PlantHandles,
+    add_robot_plant,
+    joint_position_limits,
+    make_nominal_plant,
+)
+from drake_admittance.saturation import SaturationConfig, add_saturation
+from drake_admittance.saturation_compensator import (
+    SaturationCompensator,
+    SaturationCompensatorConfig,
+)
+from drake_admittance.trajectory import SinusoidTrajectory, TrajectoryConfig
+from drake_admittance.validation import per_joint
+
+
+@dataclass
+class GroundTruthObserver:
+    """Use the true external torque (contact + applied) as τ̂_ext."""
+
+
+@dataclass
+class ZeroObserver:
+    """τ̂_ext = 0: no external-torque information."""
+
+
+ObserverConfig = MomentumObserverConfig | GroundTruthObserver | ZeroObserver
+ControllerConfig = (
+    AdaptiveNNConfig | AdaptiveImpedanceConfig | PdGravityConfig | ComputedTorqueConfig
+)
+
+
+@dataclass
+class DiagramConfig:
+    """Everything the closed-loop diagram is built from."""
+
+    plant: PlantConfig = field(default_factory=PlantConfig)
+    # The controller's and observer's model; None: the simulated robot's
+    # model without the obstacle (and with the same payload).
+    nominal_plant: PlantConfig | None = None
+    trajectory: TrajectoryConfig = field(default_factory=TrajectoryConfig)
+    controller: ControllerConfig = field(default_factory=AdaptiveNNConfig)
+    observer: ObserverConfig = field(default_factory=MomentumObserverConfig)
+    # Which torque the observer is fed: "applied" (what the actuators
+    # deliver, correct) or "commanded" (the controller's τ, to show why the
+    # wiring matters).
+    observer_torque: str = "applied"
+    # None: admittance off, q_r = q_d.
+    admittance: AdmittanceConfig | None = field(default_factory=AdmittanceConfig)
+    saturation: SaturationConfig = field(default_factory=SaturationConfig)
+    # None: compensator off, ξ = 0.
+    compensator: SaturationCompensatorConfig | None = None
+    # Robot-side gravity compensation: τ_a = Sat(τ) + G_nom(q).
+    gravity_compensation: bool = True
+    # None: no applied external torque (contact only).
+    external_torque: ExternalTorqueConfig | None = None
+    # Initial joint positions [rad] (empty: the robot's default q0) and
+    # velocities [rad/s] (empty: zero).
+    q0: list[float] = field(default_factory=list)
+    v0: list[float] = field(default_factory=list)
+    # Period of the signal logs [s].
+    log_period: float = 0.005
+
+
+@dataclass
+class DiagramHandles:
+    """The built diagram with a handle to every subsystem and log."""
+
+    diagram: Diagram
+    config: DiagramConfig
+    plant: PlantHandles
+    nominal: NominalModel
+    systems: dict[str, LeafSystem]
+    loggers: dict[str, VectorLogSink]
+    x0: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return self.plant.spec.num_joints
+
+    def initialize(self, context: Context) -> None:
+        """Sets the plant state to x0 and the momentum observer to p̂(0) = p(0)."""
+        plant = self.plant.plant
+        plant.SetPositionsAndVelocities(
+            plant.GetMyMutableContextFromRoot(context), self.x0
+        )
+        observer = self.systems.get("observer")
+        if isinstance(observer, MomentumObserver):
+            observer.SetInitialMomentum(observer.GetMyMutableContextFromRoot(context), self.x0)
+
+
+def _connect_optional(builder, source_port, system: LeafSystem, name: str) -> None:
+    if system.HasInputPort(name):
+        builder.Connect(source_port, system.GetInputPort(name))
+
+
+def build_diagram(config: DiagramConfig, custom: dict[str, LeafSystem] | None = None
+                  ) -> DiagramHandles:
+    """Builds the closed-loop diagram described by ``config``.
+
+    ``custom`` may map "observer", "admittance", "controller" or
+    "compensator" to a LeafSystem that takes that slot instead of the
+    configured one (see the module docstring for the port contract). The
+    config is never mutated; the handles keep a copy.
+    """
+    config = copy.deepcopy(config)
+    custom = dict(custom or {})
+    unknown = set(custom) - {"observer", "admittance", "controller", "compensator"}
+    if unknown:
+        raise ValueError(f"custom: unknown slot(s) {sorted(unknown)}")
+    if config.observer_torque not in ("applied", "commanded"):
+        raise ValueError(
+            f"observer_torque: must be 'applied' or 'commanded', got '{config.observer_torque}'"
+        )
+    if not config.log_period > 0:
+        raise ValueError(f"log_period: must be > 0, got {config.log_period}")
+
+    builder = DiagramBuilder()
+    plant_handles = add_robot_plant(builder, config.plant)
+    plant = plant_handles.plant
+    spec = plant_handles.spec
+    n = spec.num_joints
+    nominal_config = config.nominal_plant if config.nominal_plant is not None else config.plant
+    if nominal_config.robot != config.plant.robot:
+        raise ValueError(
+            f"nominal_plant.robot: must match plant.robot ('{config.plant.robot}'), "
+            f"got '{nominal_config.robot}'"
+        )
+    nominal = NominalModel(make_nominal_plant(nominal_config), spec)
+    limits = joint_position_limits(nominal.plant, spec)
+
+    q0 = per_joint(config.q0, n, "q0") if config.q0 else np.array(spec.q0)
+    v0 = per_joint(config.v0, n, "v0") if config.v0 else np.zeros(n)
+    x0 = np.concatenate([q0, v0])
+    state_port = plant.get_state_output_port(plant_handles.model_instance)
+    systems: dict[str, LeafSystem] = {}
+
+    def add(name: str, system: LeafSystem) -> LeafSystem:
+        system.set_name(name)
+        builder.AddSystem(system)
+        systems[name] = system
+        return system
+
+    # Reference trajectory.
+    trajectory = add("trajectory", SinusoidTrajectory(n, config.trajectory))
+
+    # External torque applied to the plant (besides contact).
+    if config.external_torque is not None:
+        source = add("external_torque", ExternalTorqueSource(n, config.external_torque))
+        builder.Connect(state_port, source.get_input_port())
+        builder.Connect(source.get_output_port(), plant_handles.applied_torque_input)
+    else:
+        zeros = builder.AddNamedSystem("no_external_torque", ConstantVectorSource(np.zeros(n)))
+        builder.Connect(zeros.get_output_port(), plant_handles.applied_torque_input)
+
+    # Controller.
+    if "controller" in custom:
+        controller = add("controller", custom["controller"])
+    else:
+        controller = add("controller", _make_controller(n, config.controller, nominal, limits))
+
+    # Saturation and the applied torque.
+    saturation = add_saturation(builder, n, config.saturation)
+    builder.Connect(controller.GetOutputPort("tau"), saturation.tau_input)
+    if config.gravity_compensation:
+        gravity = add("gravity_compensation", GravityCompensation(nominal))
+        builder.Connect(saturation.tau_sat_output, gravity.GetInputPort("tau"))
+        builder.Connect(state_port, gravity.GetInputPort("x"))
+        tau_applied = gravity.GetOutputPort("tau_applied")
+    else:
+        tau_applied = saturation.tau_sat_output
+    builder.Connect(tau_applied, plant.get_actuation_input_port(plant_handles.model_instance))
+
+    # Observer.
+    if "observer" in custom:
+        observer = add("observer", custom["observer"])
+    elif isinstance(config.observer, MomentumObserverConfig):
+        observer = add("observer", MomentumObserver(nominal, config.observer))
+    else:
+        observer = None
+    if observer is not None:
+        _connect_optional(builder, state_port, observer, "x")
+        observer_torque = (
+            tau_applied if config.observer_torque == "applied" else controller.GetOutputPort("tau")
+        )
+        _connect_optional(builder, observer_torque, observer, "tau_applied")
+        tau_ext_hat = observer.GetOutputPort("tau_ext_hat")
+    elif isinstance(config.observer, GroundTruthObserver):
+        tau_ext_hat = plant_handles.tau_ext_output
+    else:
+        tau_ext_hat = builder.AddNamedSystem(
+            "zero_observer", ConstantVectorSource(np.zeros(n))
+        ).get_output_port()
+
+    # Admittance model.
+    tracks_desired = getattr(controller, "tracks_desired", False)
+    if "admittance" in custom:
+        admittance = add("admittance", custom["admittance"])
+    elif config.admittance is not None and not tracks_desired:
+        admittance = add("admittance", JointAdmittance(n, config.admittance))
+    else:
+        admittance = None
+    if admittance is not None:
+        for name in ("q_d", "v_d", "a_d"):
+            _connect_optional(builder, trajectory.GetOutputPort(name), admittance, name)
+        _connect_optional(builder, tau_ext_hat, admittance, "tau_ext_hat")
+        reference = {k: admittance.GetOutputPort(k) for k in ("q_r", "v_r", "a_r")}
+    else:
+        reference = {
+            "q_r": trajectory.GetOutputPort("q_d"),
+            "v_r": trajectory.GetOutputPort("v_d"),
+            "a_r": trajectory.GetOutputPort("a_d"),
+        }
+    for name, port in reference.items():
+        _connect_optional(builder, port, controller, name)
+    _connect_optional(builder, state_port, controller, "x")
+    _connect_optional(builder, tau_ext_hat, controller, "tau_ext_hat")
+
+    # Saturation compensator.
+    if "compensator" in custom:
+        compensator = add("compensator", custom["compensator"])
+    elif config.compensator is not None:
+        compensator = add("compensator", SaturationCompensator(n, config.compensator))
+    else:
+        compensator = None
+    if compensator is not None:
+        _connect_optional(builder, controller.GetOutputPort("e_v"), compensator, "e_v")
+        _connect_optional(builder, saturation.delta_tau_output, compensator, "delta_tau")
+        xi = compensator.GetOutputPort("xi")
+    else:
+        xi = builder.AddNamedSystem("no_compensator", ConstantVectorSource(np.zeros(n))
+                                    ).get_output_port()
+    _connect_optional(builder, xi, controller, "xi")
+
+    # Logs.
+    signals = {
+        "x": state_port,
+        "q_d": trajectory.GetOutputPort("q_d"),
+        "q_r": reference["q_r"],
+        "tau_cmd": controller.GetOutputPort("tau"),
+        "tau_applied": tau_applied,
+        "tau_ext": plant_handles.tau_ext_output,
+        "tau_ext_hat": tau_ext_hat,
+    }
+    if compensator is not None:
+        signals["xi"] = xi
+    if controller.HasOutputPort("weights_norm"):
+        signals["weights_norm"] = controller.GetOutputPort("weights_norm")
+    loggers = {}
+    for name, port in signals.items():
+        logger = VectorLogSink(port.size(), config.log_period)
+        logger.set_name(f"log_{name}")
+        builder.AddSystem(logger)
+        builder.Connect(port, logger.get_input_port())
+        loggers[name] = logger
+
+    diagram = builder.Build()
+    diagram.set_name("admittance_control")
+    return DiagramHandles(
+        diagram=diagram,
+        config=config,
+        plant=plant_handles,
+        nominal=nominal,
+        systems=systems,
+        loggers=loggers,
+        x0=x0,
+    )
+
+
+def _make_controller(n, config, nominal: NominalModel, limits) -> LeafSystem:
+    if isinstance(config, AdaptiveImpedanceConfig):
+        return AdaptiveImpedanceController(n, config, limits)
+    if isinstance(config, AdaptiveNNConfig):
+        return AdaptiveNNController(n, config, limits)
+    if isinstance(config, PdGravityConfig):
+        return PdGravityController(n, config, nominal)
+    if isinstance(config, ComputedTorqueConfig):
+        return ComputedTorqueController(n, config, nominal)
+    raise TypeError(f"controller: unknown controller type {type(config).__name__}")

@@ -1,0 +1,129 @@
+"""Generalized-momentum observer of the external joint torque (eqs. 18–24)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from drake_admittance.nominal_model import NominalModel
+from drake_admittance.validation import per_joint, require_nonnegative, require_positive
+
+
+@dataclass
+class MomentumObserverConfig:
+    """Gains of the momentum observer."""
+
+    # Observer gain K_p per joint [1/s]: τ̂_ext follows τ_ext through a
+    # first-order filter of time constant 1/K_p.
+    K_p: list[float] = field(default_factory=lambda: [3.2])
+    # Coulomb friction level per joint of the nominal friction model [N·m],
+    # added to the nominal viscous damping as τ_c·tanh(q̇/v_c). Zero (the
+    # default) keeps the viscous model of the robot's model file only.
+    coulomb_friction: list[float] = field(default_factory=lambda: [0.0])
+    # Velocity scale v_c of the smoothed Coulomb term [rad/s].
+    coulomb_velocity_scale: float = 0.01
+
+
+class MomentumObserver(LeafSystem):
+    """Estimates the external torque from the generalized momentum p = D(q) q̇.
+
+    Equations (18)–(24) of the paper, with friction τ_fric = B q̇ (+ optional
+    smoothed Coulomb friction) from the nominal model::
+
+        p       = D(q) q̇                                              (18)
+        dp̂/dt   = τ_a + Cᵀ(q, q̇) q̇ − G(q) − τ_fric + r,              (23)
+        r       = K_p (p − p̂)                                          (22)
+        τ̂_ext  = r,   so that  dr/dt = K_p (τ_ext − r)                (24)
+
+    Sign convention: τ_ext is the generalized force the environment exerts on
+    the robot, D q̈ + C q̇ + G + τ_fric = τ_a + τ_ext. ``Cᵀ q̇`` is the
+    transpose term (the gradient of kinetic energy in q), not Drake's bias
+    term C q̇.
+
+    τ_a must be the torque the actuators deliver: after saturation and
+    including any gravity compensation the robot adds itself. Fed the
+    commanded torque instead, every saturated instant reads as an external
+    torque.
+
+    The state is initialised by :meth:`SetInitialMomentum` (the diagram does
+    this) to p̂(0) = p(0), so the start does not look like a collision.
+
+    Ports (n = number of joints):
+
+    - input ``x`` [2n]: plant state (q [rad], q̇ [rad/s]);
+    - input ``tau_applied`` [n, N·m]: the torque the actuators deliver;
+    - output ``tau_ext_hat`` [n, N·m]: τ̂_ext; it depends only on ``x`` and
+      the observer state, never on ``tau_applied``, so there is no algebraic
+      loop through the controller.
+
+    State: ``p_hat`` [n, N·m·s].
+    """
+
+    def __init__(self, model: NominalModel, config: MomentumObserverConfig):
+        super().__init__()
+        n = model.n
+        self._model = model
+        self._K_p = per_joint(config.K_p, n, "observer.K_p")
+        require_positive(self._K_p, "observer.K_p")
+        self._tau_c = per_joint(config.coulomb_friction, n, "observer.coulomb_friction")
+        require_nonnegative(self._tau_c, "observer.coulomb_friction")
+        require_positive([config.coulomb_velocity_scale], "observer.coulomb_velocity_scale")
+        self._v_c = float(config.coulomb_velocity_scale)
+        self._n = n
+        self._x = self.DeclareVectorInputPort("x", 2 * n)
+        self._tau = self.DeclareVectorInputPort("tau_applied", n)
+        self.DeclareContinuousState(n)
+        self.DeclareVectorOutputPort(
+            "tau_ext_hat",
+            n,
+            self._calc_estimate,
+            prerequisites_of_calc={
+                self.input_port_ticket(self._x.get_index()),
+                self.xc_ticket(),
+            },
+        )
+
+    @property
+    def K_p(self) -> np.ndarray:
+        return self._K_p.copy()
+
+    def momentum(self, x: np.ndarray) -> np.ndarray:
+        """p = D(q) q̇ of the nominal model at plant state x."""
+        n = self._n
+        return self._model.mass_matrix(x[:n]) @ x[n:]
+
+    def friction(self, v: np.ndarray) -> np.ndarray:
+        """τ_fric(q̇) of the nominal model [N·m]."""
+        tau = self._model.damping * v
+        if np.any(self._tau_c > 0):
+            tau = tau + self._tau_c * np.tanh(v / self._v_c)
+        return tau
+
+    def SetInitialMomentum(self, context, x0: np.ndarray) -> None:
+        """Sets p̂ = p(x0) in this system's ``context``."""
+        context.SetContinuousState(self.momentum(np.asarray(x0, dtype=float)))
+
+    def _residual(self, context) -> np.ndarray:
+        x = self._x.Eval(context)
+        p_hat = context.get_continuous_state_vector().CopyToVector()
+        return self._K_p * (self.momentum(x) - p_hat)
+
+    def _calc_estimate(self, context, output) -> None:
+        output.SetFromVector(self._residual(context))
+
+    def DoCalcTimeDerivatives(self, context, derivatives) -> None:
+        n = self._n
+        x = self._x.Eval(context)
+        q, v = x[:n], x[n:]
+        tau_a = self._tau.Eval(context)
+        m = self._model
+        p_hat_dot = (
+            tau_a
+            + m.coriolis_transpose(q, v)
+            - m.gravity(q)
+            - self.friction(v)
+            + self._residual(context)
+        )
+        derivatives.get_mutable_vector().SetFromVector(p_hat_dot)

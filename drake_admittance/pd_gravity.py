@@ -1,0 +1,64 @@
+"""PD control with nominal gravity compensation: a baseline for ablations."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from drake_admittance.controller_base import ControllerBase
+from drake_admittance.nominal_model import NominalModel
+from drake_admittance.validation import per_joint, require_nonnegative, require_positive
+
+
+@dataclass
+class PdGravityConfig:
+    """Gains of the PD + gravity baseline."""
+
+    kp: list[float] = field(default_factory=lambda: [51.0])  # [N·m/rad]
+    kd: list[float] = field(default_factory=lambda: [5.0])  # [N·m·s/rad]
+    # Add the nominal G(q). Switch off when the robot adds its own gravity
+    # compensation.
+    gravity: bool = True
+    # Subtract the estimated external torque.
+    tau_ext_feedforward: bool = False
+    # Gain K of the e_v output (for the compensator) [1/s].
+    K: list[float] = field(default_factory=lambda: [10.0])
+
+
+class PdGravityController(ControllerBase):
+    """τ = k_p (q_r − q) + k_d (q̇_r − q̇) + G_nom(q) [− τ̂_ext].
+
+    G_nom(q) is the nominal model's gravity torque (left out when
+    ``gravity`` is false). The ``xi`` input is ignored. The defaults equal
+    the adaptive controller's linear part with K = 10 and K_v = 5:
+    K_v (ė_q + K e_q) + e_q gives k_p = K_v K + 1 = 51 and k_d = K_v = 5.
+
+    Ports: the controller contract (see ``controller_base``); no state.
+    """
+
+    def __init__(self, n: int, config: PdGravityConfig, model: NominalModel | None,
+                 where: str = "controller"):
+        K = per_joint(config.K, n, f"{where}.K")
+        require_positive(K, f"{where}.K")
+        super().__init__(n, K)
+        self._kp = per_joint(config.kp, n, f"{where}.kp")
+        require_nonnegative(self._kp, f"{where}.kp")
+        self._kd = per_joint(config.kd, n, f"{where}.kd")
+        require_nonnegative(self._kd, f"{where}.kd")
+        self._model = model if config.gravity else None
+        self._feedforward = config.tau_ext_feedforward
+        self._declare_outputs(
+            self._tickets(self._q_r, self._v_r, self._x, self._tau_ext_hat)
+        )
+
+    def CalcTorque(self, context) -> np.ndarray:
+        n = self._n
+        x = self._x.Eval(context)
+        q, v = x[:n], x[n:]
+        tau = self._kp * (self._q_r.Eval(context) - q) + self._kd * (self._v_r.Eval(context) - v)
+        if self._model is not None:
+            tau = tau + self._model.gravity(q)
+        if self._feedforward:
+            tau = tau - self._tau_ext_hat.Eval(context)
+        return tau

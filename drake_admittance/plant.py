@@ -1,0 +1,327 @@
+"""The simulated robot: a continuous-time MultibodyPlant with a contact obstacle.
+
+Two robots are shipped:
+
+- ``baxter``: Baxter's left arm (joints s0, s1, e0, e1, w0, w1, w2), torso
+  welded to the world, hand and gripper lumped into one end body
+  (``models/baxter_left_arm.urdf``).
+- ``planar``: a two-link revolute arm in a horizontal plane, for the paper's
+  simulation studies of section IV-D (``models/planar_two_link.urdf``).
+
+:func:`add_robot_plant` adds the simulated plant and its SceneGraph to a
+DiagramBuilder; :func:`make_nominal_plant` builds the separate model the
+controller and the observer use (never with the obstacle, and possibly with a
+different payload).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.geometry import (
+    Box,
+    ProximityProperties,
+    RoleAssign,
+    SceneGraph,
+)
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import (
+    AddMultibodyPlantSceneGraph,
+    ContactModel,
+    CoulombFriction,
+    MultibodyPlant,
+)
+from pydrake.multibody.tree import ModelInstanceIndex, SpatialInertia, UnitInertia
+from pydrake.systems.framework import DiagramBuilder, InputPort, OutputPort
+from pydrake.systems.primitives import Adder, PassThrough
+
+from drake_admittance.resources import model_path
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """Fixed facts about a shipped robot model."""
+
+    name: str
+    model_file: str
+    root_link: str
+    joint_names: tuple[str, ...]
+    end_body: str
+    end_frame: str
+    q0: tuple[float, ...]
+    # Actuator effort limits from the model file [N·m]; kept for reference and
+    # for scenario defaults, but removed from the plant (see add_robot_plant).
+    effort_limits: tuple[float, ...]
+
+    @property
+    def num_joints(self) -> int:
+        return len(self.joint_names)
+
+
+BAXTER = RobotSpec(
+    name="baxter",
+    model_file="baxter_left_arm.urdf",
+    root_link="torso",
+    joint_names=tuple(f"left_{j}" for j in ("s0", "s1", "e0", "e1", "w0", "w1", "w2")),
+    end_body="left_hand",
+    end_frame="left_gripper",
+    # The paper's initial configuration (section IV-A).
+    q0=(0.06, -1.0, 1.19, 1.94, -0.67, 1.03, -0.5),
+    effort_limits=(50.0, 100.0, 50.0, 50.0, 15.0, 15.0, 15.0),
+)
+
+PLANAR = RobotSpec(
+    name="planar",
+    model_file="planar_two_link.urdf",
+    root_link="base",
+    joint_names=("joint1", "joint2"),
+    end_body="link2",
+    end_frame="tip",
+    q0=(0.0, 0.0),
+    effort_limits=(100.0, 100.0),
+)
+
+ROBOTS = {spec.name: spec for spec in (BAXTER, PLANAR)}
+
+
+def robot_spec(name: str) -> RobotSpec:
+    """Returns the RobotSpec of a shipped robot; ValueError on an unknown name."""
+    try:
+        return ROBOTS[name]
+    except KeyError:
+        raise ValueError(
+            f"robot: unknown robot '{name}'; valid: {', '.join(sorted(ROBOTS))}"
+        ) from None
+
+
+@dataclass
+class ObstacleConfig:
+    """A rigid box welded to the world."""
+
+    # Full side lengths [m].
+    size: list[float] = field(default_factory=lambda: [0.1, 0.1, 0.1])
+    # Centre of the box in the world frame, p_WO [m].
+    position: list[float] = field(default_factory=lambda: [0.5, 0.0, 0.0])
+    # Orientation of the box, roll-pitch-yaw [deg].
+    rpy_deg: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+
+
+@dataclass
+class ContactConfig:
+    """Compliant point contact between the robot and the obstacle.
+
+    The values are those of the contact pair: each geometry gets twice the
+    stiffness, so Drake's series combination k₁k₂/(k₁+k₂) gives
+    ``point_stiffness``, and the dissipation and friction combine to the
+    values given here.
+    """
+
+    point_stiffness: float = 1.0e4  # [N/m]
+    hunt_crossley_dissipation: float = 1.0  # [s/m]
+    static_friction: float = 0.3
+    dynamic_friction: float = 0.3
+
+
+@dataclass
+class PlantConfig:
+    """The simulated robot and its environment."""
+
+    # "baxter" or "planar".
+    robot: str = "baxter"
+    # An optional box obstacle; None for free space.
+    obstacle: ObstacleConfig | None = None
+    contact: ContactConfig = field(default_factory=ContactConfig)
+    # An extra point-like mass at the end body [kg], part of the "unknown
+    # dynamics" when the nominal model lacks it.
+    payload_mass: float = 0.0
+    # Where the payload sits, in the end body's frame [m].
+    payload_position: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.05])
+
+    def validate(self, where: str = "plant") -> None:
+        robot_spec(self.robot)
+        if self.payload_mass < 0:
+            raise ValueError(f"{where}.payload_mass: must be >= 0, got {self.payload_mass}")
+        if len(self.payload_position) != 3:
+            raise ValueError(f"{where}.payload_position: needs 3 entries")
+        c = self.contact
+        for name in ("point_stiffness", "hunt_crossley_dissipation"):
+            if getattr(c, name) <= 0:
+                raise ValueError(f"{where}.contact.{name}: must be > 0, got {getattr(c, name)}")
+        if c.static_friction < 0 or c.dynamic_friction < 0:
+            raise ValueError(f"{where}.contact: friction coefficients must be >= 0")
+        if c.dynamic_friction > c.static_friction:
+            raise ValueError(
+                f"{where}.contact.dynamic_friction: must not exceed static_friction"
+            )
+        if self.obstacle is not None:
+            o = self.obstacle
+            if len(o.size) != 3 or any(s <= 0 for s in o.size):
+                raise ValueError(f"{where}.obstacle.size: needs 3 positive entries, got {o.size}")
+            if len(o.position) != 3:
+                raise ValueError(f"{where}.obstacle.position: needs 3 entries")
+            if len(o.rpy_deg) != 3:
+                raise ValueError(f"{where}.obstacle.rpy_deg: needs 3 entries")
+
+
+@dataclass
+class PlantHandles:
+    """What :func:`add_robot_plant` adds to the builder.
+
+    - ``applied_torque_input``: the external generalized torque applied to the
+      robot besides contact (an external-torque source, or zeros) [N·m, n].
+      It must be connected by the caller.
+    - ``tau_ext_output``: the ground-truth external generalized force on the
+      robot, the plant's generalized contact forces plus the applied torque
+      [N·m, n].
+    """
+
+    plant: MultibodyPlant
+    scene_graph: SceneGraph
+    model_instance: ModelInstanceIndex
+    spec: RobotSpec
+    applied_torque_input: InputPort
+    tau_ext_output: OutputPort
+
+
+def _load_robot(plant: MultibodyPlant, config: PlantConfig) -> ModelInstanceIndex:
+    spec = robot_spec(config.robot)
+    path = model_path(spec.model_file)
+    parser = Parser(plant)
+    (instance,) = parser.AddModels(str(path))
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(spec.root_link, instance))
+    if config.payload_mass > 0:
+        end_body = plant.GetBodyByName(spec.end_body, instance)
+        radius = 0.02
+        payload = plant.AddRigidBody(
+            "payload",
+            instance,
+            SpatialInertia(
+                config.payload_mass, np.zeros(3), UnitInertia.SolidSphere(radius)
+            ),
+        )
+        plant.WeldFrames(
+            end_body.body_frame(),
+            payload.body_frame(),
+            RigidTransform(np.asarray(config.payload_position, dtype=float)),
+        )
+    return instance
+
+
+def _remove_effort_limits(plant: MultibodyPlant, instance: ModelInstanceIndex) -> None:
+    for index in plant.GetJointActuatorIndices(instance):
+        plant.get_mutable_joint_actuator(index).set_effort_limit(np.inf)
+
+
+def _contact_properties(contact: ContactConfig) -> ProximityProperties:
+    props = ProximityProperties()
+    _set_contact_properties(props, contact)
+    return props
+
+
+def _set_contact_properties(props: ProximityProperties, contact: ContactConfig) -> None:
+    values = {
+        "point_contact_stiffness": 2.0 * contact.point_stiffness,
+        "hunt_crossley_dissipation": contact.hunt_crossley_dissipation,
+        "friction": CoulombFriction(contact.static_friction, contact.dynamic_friction),
+    }
+    for name, value in values.items():
+        if props.HasProperty("material", name):
+            props.UpdateProperty("material", name, value)
+        else:
+            props.AddProperty("material", name, value)
+
+
+def add_robot_plant(builder: DiagramBuilder, config: PlantConfig) -> PlantHandles:
+    """Adds the simulated robot, its SceneGraph and the ground-truth external
+    force to ``builder``.
+
+    The plant is continuous (``time_step = 0``) with compliant point contact.
+    Drake clamps actuation at each actuator's effort limit in every mode; this
+    builder removes those limits (sets them to +∞) once the model is loaded,
+    so that the project's own saturation block is the only saturation in the
+    loop. The model file's limits stay recorded in :class:`RobotSpec`.
+
+    The obstacle, if any, is a box welded to the world. The contact parameters
+    of the config replace those of every robot collision geometry.
+    """
+    config.validate()
+    spec = robot_spec(config.robot)
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
+    plant.set_name("plant")
+    instance = _load_robot(plant, config)
+    if config.obstacle is not None:
+        o = config.obstacle
+        X_WO = RigidTransform(
+            RollPitchYaw(np.radians(np.asarray(o.rpy_deg, dtype=float))),
+            np.asarray(o.position, dtype=float),
+        )
+        box = Box(*o.size)
+        plant.RegisterCollisionGeometry(
+            plant.world_body(), X_WO, box, "obstacle", _contact_properties(config.contact)
+        )
+        plant.RegisterVisualGeometry(
+            plant.world_body(), X_WO, box, "obstacle_visual", np.array([0.6, 0.4, 0.3, 0.6])
+        )
+    plant.set_contact_model(ContactModel.kPoint)
+    plant.Finalize()
+    _remove_effort_limits(plant, instance)
+
+    # Contact parameters of the robot's own collision geometries.
+    inspector = scene_graph.model_inspector()
+    source_id = plant.get_source_id()
+    for body_index in plant.GetBodyIndices(instance):
+        body = plant.get_body(body_index)
+        for geometry_id in plant.GetCollisionGeometriesForBody(body):
+            props = ProximityProperties(inspector.GetProximityProperties(geometry_id))
+            _set_contact_properties(props, config.contact)
+            scene_graph.AssignRole(source_id, geometry_id, props, RoleAssign.kReplace)
+
+    n = spec.num_joints
+    applied = builder.AddNamedSystem("tau_ext_applied", PassThrough(n))
+    builder.Connect(applied.get_output_port(), plant.get_applied_generalized_force_input_port())
+    total = builder.AddNamedSystem("tau_ext_true", Adder(2, n))
+    builder.Connect(
+        plant.get_generalized_contact_forces_output_port(instance), total.get_input_port(0)
+    )
+    builder.Connect(applied.get_output_port(), total.get_input_port(1))
+    return PlantHandles(
+        plant=plant,
+        scene_graph=scene_graph,
+        model_instance=instance,
+        spec=spec,
+        applied_torque_input=applied.get_input_port(),
+        tau_ext_output=total.get_output_port(),
+    )
+
+
+def make_nominal_plant(config: PlantConfig) -> MultibodyPlant:
+    """Builds the finalized nominal model the controller and the observer use.
+
+    It is a separate MultibodyPlant (no SceneGraph) of the same robot, never
+    with the obstacle; its payload and any other difference come from
+    ``config``, so it can differ from the simulated plant.
+    """
+    config.validate(where="nominal_plant")
+    nominal = dataclasses.replace(config, obstacle=None)
+    plant = MultibodyPlant(time_step=0.0)
+    instance = _load_robot(plant, nominal)
+    plant.Finalize()
+    _remove_effort_limits(plant, instance)
+    return plant
+
+
+def joint_damping(plant: MultibodyPlant, spec: RobotSpec) -> np.ndarray:
+    """Returns the viscous damping of each of the robot's joints [N·m·s/rad]."""
+    return np.array(
+        [plant.GetJointByName(name).default_damping() for name in spec.joint_names]
+    )
+
+
+def joint_position_limits(plant: MultibodyPlant, spec: RobotSpec) -> tuple[np.ndarray, np.ndarray]:
+    """Returns the lower and upper position limits of the robot's joints [rad]."""
+    lower = np.array([plant.GetJointByName(j).position_lower_limits()[0] for j in spec.joint_names])
+    upper = np.array([plant.GetJointByName(j).position_upper_limits()[0] for j in spec.joint_names])
+    return lower, upper

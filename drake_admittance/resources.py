@@ -1,0 +1,41 @@
+"""Package-relative lookup of the shipped model and scenario files.
+
+The files live in the source tree's top-level ``models/`` and ``scenarios/``
+folders and are installed as the package data ``drake_admittance.models`` and
+``drake_admittance.scenarios``. Nothing is looked up relative to the current
+directory.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+from pathlib import Path
+
+
+def _package_dir(subpackage: str) -> Path:
+    try:
+        root = importlib.resources.files(f"drake_admittance.{subpackage}")
+        path = Path(str(root))
+        if path.is_dir():
+            return path
+    except ModuleNotFoundError:
+        pass
+    # A source checkout imported without installation: the data folder sits
+    # beside the package folder.
+    return Path(__file__).resolve().parents[1] / subpackage
+
+
+def model_path(filename: str) -> Path:
+    """Returns the path of a shipped model file, e.g. ``baxter_left_arm.urdf``.
+
+    Raises FileNotFoundError naming the file when it is missing.
+    """
+    path = _package_dir("models") / filename
+    if not path.is_file():
+        raise FileNotFoundError(f"model file not found: {path}")
+    return path
+
+
+def scenarios_dir() -> Path:
+    """Returns the folder of the shipped scenario files."""
+    return _package_dir("scenarios")

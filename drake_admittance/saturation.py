@@ -1,0 +1,72 @@
+"""Actuator saturation (eq. 12) and the saturation error Δτ = Sat(τ) − τ (eq. 29).
+
+Built from Drake primitives: ``Saturation`` clips the command per joint, and
+an ``Adder`` forms Sat(τ) + (−τ) with a ``Gain`` of −1.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.systems.framework import DiagramBuilder, InputPort, OutputPort
+from pydrake.systems.primitives import Adder, ConstantVectorSource, Gain, PassThrough, Saturation
+
+from drake_admittance.validation import per_joint
+
+
+@dataclass
+class SaturationConfig:
+    """Per-joint actuator limits [N·m]; ``enabled: false`` removes the block."""
+
+    enabled: bool = True
+    tau_min: list[float] = field(default_factory=lambda: [-5.0])
+    tau_max: list[float] = field(default_factory=lambda: [5.0])
+
+    def limits(self, n: int, where: str = "saturation") -> tuple[np.ndarray, np.ndarray]:
+        lower = per_joint(self.tau_min, n, f"{where}.tau_min")
+        upper = per_joint(self.tau_max, n, f"{where}.tau_max")
+        bad = np.flatnonzero(lower >= upper)
+        if bad.size:
+            raise ValueError(
+                f"{where}: tau_min must be < tau_max on every joint; joint(s) "
+                f"{bad.tolist()} have tau_min {lower[bad].tolist()} >= tau_max "
+                f"{upper[bad].tolist()}"
+            )
+        return lower, upper
+
+
+@dataclass
+class SaturationHandles:
+    """Ports of the saturation stage.
+
+    - ``tau_input``: the command τ [N·m, n];
+    - ``tau_sat_output``: Sat(τ) [N·m, n];
+    - ``delta_tau_output``: Δτ = Sat(τ) − τ [N·m, n] (zeros when disabled).
+    """
+
+    tau_input: InputPort
+    tau_sat_output: OutputPort
+    delta_tau_output: OutputPort
+    saturation: Saturation | None
+
+
+def add_saturation(builder: DiagramBuilder, n: int, config: SaturationConfig) -> SaturationHandles:
+    """Adds the saturation stage to ``builder`` and returns its ports."""
+    inlet = builder.AddNamedSystem("tau_cmd", PassThrough(n))
+    if not config.enabled:
+        zeros = builder.AddNamedSystem("delta_tau", ConstantVectorSource(np.zeros(n)))
+        return SaturationHandles(
+            inlet.get_input_port(), inlet.get_output_port(), zeros.get_output_port(), None
+        )
+    lower, upper = config.limits(n)
+    saturation = builder.AddNamedSystem("saturation", Saturation(lower, upper))
+    negate = builder.AddNamedSystem("negate_tau", Gain(-1.0, n))
+    delta = builder.AddNamedSystem("delta_tau", Adder(2, n))
+    builder.Connect(inlet.get_output_port(), saturation.get_input_port())
+    builder.Connect(inlet.get_output_port(), negate.get_input_port())
+    builder.Connect(saturation.get_output_port(), delta.get_input_port(0))
+    builder.Connect(negate.get_output_port(), delta.get_input_port(1))
+    return SaturationHandles(
+        inlet.get_input_port(), saturation.get_output_port(), delta.get_output_port(), saturation
+    )

@@ -1,0 +1,84 @@
+"""Desired joint trajectory q_d(t) as a sum of a constant and sinusoids."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from drake_admittance.validation import per_joint
+
+
+@dataclass
+class SinusoidTerm:
+    """One sinusoid per joint: amplitude · sin(frequency · t + phase)."""
+
+    amplitude: list[float] = field(default_factory=lambda: [0.0])  # [rad]
+    frequency: list[float] = field(default_factory=lambda: [1.0])  # [rad/s]
+    phase: list[float] = field(default_factory=lambda: [0.0])  # [rad]
+
+
+@dataclass
+class TrajectoryConfig:
+    """q_d(t) = offset + Σ_terms amplitude · sin(frequency · t + phase), per joint."""
+
+    offset: list[float] = field(default_factory=lambda: [0.0])  # [rad]
+    terms: list[SinusoidTerm] = field(default_factory=list)
+
+
+class SinusoidTrajectory(LeafSystem):
+    """Analytic desired trajectory and its exact first two derivatives.
+
+    For each joint i::
+
+        q_d,i(t)  = c_i + Σ_k a_ki sin(ω_ki t + φ_ki)
+        q̇_d,i(t)  = Σ_k a_ki ω_ki cos(ω_ki t + φ_ki)
+        q̈_d,i(t)  = −Σ_k a_ki ω_ki² sin(ω_ki t + φ_ki)
+
+    The paper's trajectories are of this form: q_d = [0.5 sin t, −1, 1.19,
+    1.94, −0.67, 1.03, −0.5] (section IV-A) and q_d = 1.25 sin(0.25 t)
+    (section IV-D).
+
+    Outputs (n joints), depending on time only: ``q_d`` [n, rad], ``v_d``
+    [n, rad/s], ``a_d`` [n, rad/s²].
+    """
+
+    def __init__(self, n: int, config: TrajectoryConfig, where: str = "trajectory"):
+        super().__init__()
+        self._n = n
+        self._offset = per_joint(config.offset, n, f"{where}.offset")
+        self._a = np.array(
+            [per_joint(t.amplitude, n, f"{where}.terms[{k}].amplitude")
+             for k, t in enumerate(config.terms)]
+        ).reshape(-1, n)
+        self._w = np.array(
+            [per_joint(t.frequency, n, f"{where}.terms[{k}].frequency")
+             for k, t in enumerate(config.terms)]
+        ).reshape(-1, n)
+        self._phi = np.array(
+            [per_joint(t.phase, n, f"{where}.terms[{k}].phase")
+             for k, t in enumerate(config.terms)]
+        ).reshape(-1, n)
+        time_only = {self.time_ticket()}
+        self.DeclareVectorOutputPort("q_d", n, self._calc_q, prerequisites_of_calc=time_only)
+        self.DeclareVectorOutputPort("v_d", n, self._calc_v, prerequisites_of_calc=time_only)
+        self.DeclareVectorOutputPort("a_d", n, self._calc_a, prerequisites_of_calc=time_only)
+
+    def value(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(q_d, q̇_d, q̈_d) at time t."""
+        arg = self._w * t + self._phi
+        s, c = np.sin(arg), np.cos(arg)
+        q = self._offset + (self._a * s).sum(axis=0)
+        v = (self._a * self._w * c).sum(axis=0)
+        a = -(self._a * self._w**2 * s).sum(axis=0)
+        return q, v, a
+
+    def _calc_q(self, context, output) -> None:
+        output.SetFromVector(self.value(context.get_time())[0])
+
+    def _calc_v(self, context, output) -> None:
+        output.SetFromVector(self.value(context.get_time())[1])
+
+    def _calc_a(self, context, output) -> None:
+        output.SetFromVector(self.value(context.get_time())[2])
