@@ -1,0 +1,200 @@
+"""The simulated plant: dynamics, energy, contact and the ground-truth port."""
+
+import numpy as np
+import pytest
+from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from drake_admittance.plant import (
+    BAXTER,
+    ContactConfig,
+    ObstacleConfig,
+    PlantConfig,
+    add_robot_plant,
+    make_nominal_plant,
+)
+from drake_admittance.resources import model_path
+
+RNG = np.random.default_rng(7)
+
+
+def build(config: PlantConfig, actuation=None):
+    builder = DiagramBuilder()
+    handles = add_robot_plant(builder, config)
+    n = handles.spec.num_joints
+    torque = builder.AddSystem(ConstantVectorSource(np.zeros(n) if actuation is None
+                                                    else np.asarray(actuation)))
+    builder.Connect(torque.get_output_port(),
+                    handles.plant.get_actuation_input_port(handles.model_instance))
+    zero = builder.AddSystem(ConstantVectorSource(np.zeros(n)))
+    builder.Connect(zero.get_output_port(), handles.applied_torque_input)
+    builder.ExportOutput(handles.tau_ext_output, "tau_ext")
+    return builder.Build(), handles
+
+
+def test_model_files_are_package_data():
+    assert model_path("baxter_left_arm.urdf").is_file()
+    assert model_path("planar_two_link.urdf").is_file()
+    with pytest.raises(FileNotFoundError, match="no_such.urdf"):
+        model_path("no_such.urdf")
+
+
+@pytest.mark.parametrize("robot", ["baxter", "planar"])
+def test_mass_matrix_symmetric_positive_definite(robot):
+    plant = make_nominal_plant(PlantConfig(robot=robot))
+    context = plant.CreateDefaultContext()
+    for _ in range(20):
+        plant.SetPositions(context, RNG.uniform(-2, 2, plant.num_positions()))
+        M = plant.CalcMassMatrix(context)
+        np.testing.assert_allclose(M, M.T, atol=1e-12)
+        assert np.linalg.eigvalsh(M).min() > 0
+
+
+def test_effort_limits_removed_and_joint_order():
+    diagram, handles = build(PlantConfig())
+    plant = handles.plant
+    for index in plant.GetJointActuatorIndices(handles.model_instance):
+        assert plant.get_joint_actuator(index).effort_limit() == np.inf
+    names = [plant.get_joint(plant.get_joint_actuator(i).joint().index()).name()
+             for i in plant.GetJointActuatorIndices(handles.model_instance)]
+    assert tuple(names) == BAXTER.joint_names
+    # A torque far beyond the file's 15 N·m wrist limit reaches the joint.
+    big = np.zeros(7)
+    big[6] = 100.0
+    diagram, handles = build(PlantConfig(), actuation=big)
+    context = diagram.CreateDefaultContext()
+    plant_context = handles.plant.GetMyMutableContextFromRoot(context)
+    applied = handles.plant.get_net_actuation_output_port().Eval(plant_context)
+    assert applied[6] == pytest.approx(100.0)
+
+
+def test_gravity_torque_on_s1_at_paper_q0():
+    """Holding torque G = −τ_g on s1 at q0, against the statics of the
+    links' centres of mass: G_s1 = −a · Σ (p_Ci − p_J) × m_i g."""
+    plant = make_nominal_plant(PlantConfig())
+    context = plant.CreateDefaultContext()
+    q0 = np.array(BAXTER.q0)
+    plant.SetPositions(context, q0)
+    G = -plant.CalcGravityGeneralizedForces(context)
+    joint = plant.GetJointByName("left_s1")
+    X_WJ = joint.frame_on_child().CalcPoseInWorld(context)
+    axis_W = X_WJ.rotation() @ joint.revolute_axis()
+    g_W = np.array([0.0, 0.0, -9.81])
+    moment = np.zeros(3)
+    distal = plant.GetBodiesKinematicallyAffectedBy([joint.index()])
+    for body_index in distal:
+        body = plant.get_body(body_index)
+        m = body.get_mass(context)
+        p_WC = body.EvalPoseInWorld(context).multiply(
+            body.CalcCenterOfMassInBodyFrame(context))
+        moment += np.cross(p_WC - X_WJ.translation(), m * g_W)
+    expected = -axis_W @ moment
+    assert G[1] == pytest.approx(expected, rel=1e-9)
+    # The arm reaches forward: gravity pulls it down (toward positive s1), so
+    # the holding torque is negative, of the order of 20 kg · 9.81 · 0.12 m.
+    assert G[1] < 0
+    assert 15.0 < abs(G[1]) < 35.0
+
+
+def energy(plant, plant_context):
+    return plant.CalcKineticEnergy(plant_context) + plant.CalcPotentialEnergy(plant_context)
+
+
+def test_unactuated_arm_falls_and_loses_energy():
+    diagram, handles = build(PlantConfig())
+    plant = handles.plant
+    simulator = Simulator(diagram)
+    simulator.get_mutable_integrator().set_target_accuracy(1e-7)
+    context = simulator.get_mutable_context()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    q0 = np.array(BAXTER.q0)
+    plant.SetPositions(plant_context, q0)
+    energies = [energy(plant, plant_context)]
+    dissipated = 0.0
+    t_prev = 0.0
+    v_prev_sq = 0.0
+    for t in np.linspace(0.01, 1.0, 100):
+        simulator.AdvanceTo(t)
+        v = plant.GetVelocities(plant_context)
+        # Trapezoidal estimate of the damping work ∫ 0.7 |q̇|² dt.
+        dissipated += 0.5 * 0.7 * (v_prev_sq + v @ v) * (t - t_prev)
+        t_prev, v_prev_sq = t, v @ v
+        energies.append(energy(plant, plant_context))
+    energies = np.array(energies)
+    q = plant.GetPositions(plant_context)
+    assert q[1] - q0[1] > 0.1  # the shoulder drops
+    assert np.all(np.diff(energies) <= 1e-6)
+    loss = energies[0] - energies[-1]
+    assert loss > 0.1
+    assert loss == pytest.approx(dissipated, rel=0.02)
+
+
+def hand_over_box_config():
+    # At q0 the gripper tip is at about (0.0, 0.776, 0.114) in the world,
+    # pointing down; the box top is 2.4 cm below it.
+    return PlantConfig(
+        obstacle=ObstacleConfig(size=[0.3, 0.3, 0.1], position=[0.0, 0.776, 0.04]),
+        contact=ContactConfig(point_stiffness=2.0e4, hunt_crossley_dissipation=5.0),
+    )
+
+
+def test_contact_force_sign_body_and_generalized_force():
+    diagram, handles = build(hand_over_box_config())
+    plant = handles.plant
+    simulator = Simulator(diagram)
+    simulator.get_mutable_integrator().set_target_accuracy(1e-6)
+    context = simulator.get_mutable_context()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    plant.SetPositions(plant_context, np.array(BAXTER.q0))
+    # The hand lands on the box after about 0.08 s and rests on it at 0.2 s.
+    simulator.AdvanceTo(0.2)
+    results = plant.get_contact_results_output_port().Eval(plant_context)
+    assert results.num_point_pair_contacts() > 0
+    hand = plant.GetBodyByName("left_hand").index()
+    world = plant.world_body().index()
+    tau_expected = np.zeros(7)
+    touched = set()
+    for k in range(results.num_point_pair_contacts()):
+        info = results.point_pair_contact_info(k)
+        # contact_force() is the force on body B at the contact point.
+        if info.bodyB_index() == world:
+            body_index, f_W = info.bodyA_index(), -info.contact_force()
+        else:
+            assert info.bodyA_index() == world
+            body_index, f_W = info.bodyB_index(), info.contact_force()
+        touched.add(body_index)
+        body = plant.get_body(body_index)
+        p_BoC_B = body.EvalPoseInWorld(plant_context).inverse().multiply(info.contact_point())
+        J = plant.CalcJacobianTranslationalVelocity(
+            plant_context, JacobianWrtVariable.kV, body.body_frame(), p_BoC_B,
+            plant.world_frame(), plant.world_frame())
+        tau_expected += J.T @ f_W
+        # The box top pushes the robot up.
+        assert f_W[2] > 0
+    assert touched == {hand}
+    tau_port = diagram.GetOutputPort("tau_ext").Eval(context)
+    np.testing.assert_allclose(tau_port, tau_expected, rtol=1e-9, atol=1e-9)
+    assert np.abs(tau_port).max() > 1.0
+
+
+def test_rejects_bad_plant_config():
+    with pytest.raises(ValueError, match="robot"):
+        make_nominal_plant(PlantConfig(robot="ur5"))
+    with pytest.raises(ValueError, match="obstacle.size"):
+        PlantConfig(obstacle=ObstacleConfig(size=[0.1, -0.1, 0.1])).validate()
+    with pytest.raises(ValueError, match="contact.point_stiffness"):
+        PlantConfig(contact=ContactConfig(point_stiffness=0.0)).validate()
+
+
+def test_payload_changes_simulated_but_not_nominal_model():
+    heavy = make_nominal_plant(PlantConfig(payload_mass=1.0))
+    light = make_nominal_plant(PlantConfig())
+    c_h, c_l = heavy.CreateDefaultContext(), light.CreateDefaultContext()
+    heavy.SetPositions(c_h, np.array(BAXTER.q0))
+    light.SetPositions(c_l, np.array(BAXTER.q0))
+    g_h = -heavy.CalcGravityGeneralizedForces(c_h)
+    g_l = -light.CalcGravityGeneralizedForces(c_l)
+    # One more kilogram at the hand adds its weight's moment about s1.
+    assert abs(g_h[1]) > abs(g_l[1]) + 1.0
