@@ -35,8 +35,10 @@ class AdaptiveNNConfig:
     # "sign": the literal K_s sgn(e_v); "boundary_layer": K_s tanh(e_v / φ);
     # "none": no robust term.
     robust_term: str = "boundary_layer"
-    # Boundary-layer width φ [rad/s].
-    boundary_width: float = 0.05
+    # Boundary-layer width φ [rad/s]. Narrower is closer to sgn but stiffer:
+    # on the Baxter (wrist inertia ~1e-3 kg·m²) 0.05 costs ~19,000 integrator
+    # steps per simulated second, 0.2 ~5,300, 1.0 ~1,700 (README, Performance).
+    boundary_width: float = 0.2
     # Coefficient of e_q in eq. (26). +1 makes the Lyapunov cross terms cancel
     # (see AdaptiveNNController); the paper prints −1.
     e_q_coupling: float = 1.0

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import ConstantVectorSource, VectorLogSink
+from pydrake.systems.primitives import ConstantVectorSource, VectorLogSink, ZeroOrderHold
 
 from drake_admittance.adaptive_impedance import AdaptiveImpedanceConfig, AdaptiveImpedanceController
 from drake_admittance.adaptive_nn_controller import AdaptiveNNConfig, AdaptiveNNController
@@ -103,6 +103,11 @@ class DiagramConfig:
     v0: list[float] = field(default_factory=list)
     # Period of the signal logs [s].
     log_period: float = 0.005
+    # Sampled-data controller: the command τ is held by a zero-order hold of
+    # this period [s] (Baxter's torque loop runs at 1 kHz: 0.001). Zero: the
+    # controller acts in continuous time. The networks' weights stay
+    # continuous states either way.
+    control_period: float = 0.0
 
 
 @dataclass
@@ -157,6 +162,8 @@ def build_diagram(config: DiagramConfig, custom: dict[str, LeafSystem] | None = 
         )
     if not config.log_period > 0:
         raise ValueError(f"log_period: must be > 0, got {config.log_period}")
+    if not config.control_period >= 0:
+        raise ValueError(f"control_period: must be >= 0, got {config.control_period}")
 
     builder = DiagramBuilder()
     plant_handles = add_robot_plant(builder, config.plant)
@@ -202,9 +209,18 @@ def build_diagram(config: DiagramConfig, custom: dict[str, LeafSystem] | None = 
     else:
         controller = add("controller", _make_controller(n, config.controller, nominal, limits))
 
+    # The command, held by a zero-order hold in the sampled-data variant.
+    tau_cmd = controller.GetOutputPort("tau")
+    if config.control_period > 0:
+        hold = builder.AddNamedSystem(
+            "control_hold", ZeroOrderHold(config.control_period, n)
+        )
+        builder.Connect(tau_cmd, hold.get_input_port())
+        tau_cmd = hold.get_output_port()
+
     # Saturation and the applied torque.
     saturation = add_saturation(builder, n, config.saturation)
-    builder.Connect(controller.GetOutputPort("tau"), saturation.tau_input)
+    builder.Connect(tau_cmd, saturation.tau_input)
     if config.gravity_compensation:
         gravity = add("gravity_compensation", GravityCompensation(nominal))
         builder.Connect(saturation.tau_sat_output, gravity.GetInputPort("tau"))
@@ -224,7 +240,7 @@ def build_diagram(config: DiagramConfig, custom: dict[str, LeafSystem] | None = 
     if observer is not None:
         _connect_optional(builder, state_port, observer, "x")
         observer_torque = (
-            tau_applied if config.observer_torque == "applied" else controller.GetOutputPort("tau")
+            tau_applied if config.observer_torque == "applied" else tau_cmd
         )
         _connect_optional(builder, observer_torque, observer, "tau_applied")
         tau_ext_hat = observer.GetOutputPort("tau_ext_hat")
@@ -280,7 +296,7 @@ def build_diagram(config: DiagramConfig, custom: dict[str, LeafSystem] | None = 
         "x": state_port,
         "q_d": trajectory.GetOutputPort("q_d"),
         "q_r": reference["q_r"],
-        "tau_cmd": controller.GetOutputPort("tau"),
+        "tau_cmd": tau_cmd,
         "tau_applied": tau_applied,
         "tau_ext": plant_handles.tau_ext_output,
         "tau_ext_hat": tau_ext_hat,

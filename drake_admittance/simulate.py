@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
+from pydrake.systems.framework import EventStatus
 
 from drake_admittance.diagram import DiagramHandles
 
@@ -18,6 +21,22 @@ class SimulationLog:
     num_steps: int
     num_derivative_evaluations: int
     final_time: float
+    # Wall-clock time of Initialize() + AdvanceTo() [s].
+    wall_time: float = float("nan")
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated seconds per wall-clock second."""
+        return self.final_time / self.wall_time if self.wall_time > 0 else float("nan")
+
+
+class SimulationFailure(RuntimeError):
+    """The simulation stopped with an error; ``log`` holds the signals logged
+    up to the failure time."""
+
+    def __init__(self, message: str, log: SimulationLog):
+        super().__init__(message)
+        self.log = log
 
 
 def default_simulator_config() -> SimulatorConfig:
@@ -57,18 +76,47 @@ def simulate(
     *,
     final_time: float,
     simulator_config: SimulatorConfig | None = None,
+    progress: Callable[[float], None] | None = None,
 ) -> SimulationLog:
-    """Simulates ``handles.diagram`` from its initial state to ``final_time``."""
+    """Simulates ``handles.diagram`` from its initial state to ``final_time``.
+
+    ``progress``, if given, is called with the simulated time [s] after
+    every integrator step (through the simulator's monitor); it should be
+    cheap. An error during the simulation (e.g. the integrator's step size
+    falling below its minimum) raises :class:`SimulationFailure`, a
+    RuntimeError that carries the signals logged until then.
+    """
+    if not np.isfinite(final_time):
+        raise ValueError(f"final_time: must be finite, got {final_time}")
     simulator = Simulator(handles.diagram)
     ApplySimulatorConfig(simulator_config or default_simulator_config(), simulator)
     context = simulator.get_mutable_context()
     handles.initialize(context)
-    simulator.Initialize()
-    simulator.AdvanceTo(final_time)
+    if progress is not None:
+
+        def monitor(root_context):
+            progress(root_context.get_time())
+            return EventStatus.Succeeded()
+
+        simulator.set_monitor(monitor)
+    start = time.perf_counter()
+    error = None
+    try:
+        simulator.Initialize()
+        simulator.AdvanceTo(final_time)
+    except Exception as e:  # Drake's errors arrive as RuntimeError, a system's as anything
+        error = e
+    wall_time = time.perf_counter() - start
     integrator = simulator.get_integrator()
-    return SimulationLog(
+    log = SimulationLog(
         signals=collect_logs(handles, context),
         num_steps=integrator.get_num_steps_taken(),
         num_derivative_evaluations=integrator.get_num_derivative_evaluations(),
         final_time=context.get_time(),
+        wall_time=wall_time,
     )
+    if error is not None:
+        raise SimulationFailure(
+            f"at t = {context.get_time():.6g} s: {type(error).__name__}: {error}", log
+        ) from error
+    return log

@@ -1,0 +1,415 @@
+"""Runs a scenario end to end: build, simulate, post-process, write the
+results directory atomically; and several scenarios side by side.
+
+A results directory is first written into a temporary directory beside the
+target (``.<name>.<random>.tmp``) and renamed into place at the end, so a
+crash or an interrupt never leaves a half-written results directory under
+the target name. An existing target is replaced only with ``overwrite`` and
+only if it looks like a previous run (see :func:`check_output_dir`), so a
+mistyped ``--out`` cannot delete an unrelated directory.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+import time
+import traceback
+import uuid
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from multiprocessing import get_context
+from pathlib import Path
+
+import numpy as np
+
+from drake_admittance.diagram import DiagramHandles, build_diagram
+from drake_admittance.metrics import compute_metrics, run_statistics
+from drake_admittance.plant import robot_spec
+from drake_admittance.results import (
+    LOG_FILE,
+    Results,
+    check_signals,
+    is_results_dir,
+    load_results,
+    write_log,
+    write_metrics,
+    write_scenario,
+)
+from drake_admittance.scenario import Comparison, Scenario, dump_scenario, validate_joints
+from drake_admittance.simulate import SimulationFailure, SimulationLog, simulate
+
+COMPARISON_FILE = "comparison.json"
+
+
+class VariantError(ValueError):
+    """A scenario of a comparison failed validation; ``name`` says which."""
+
+    def __init__(self, name: str, error: ValueError):
+        super().__init__(str(error))
+        self.name = name
+        self.error = error
+
+
+class OutputDirError(ValueError):
+    """The output directory cannot be used (it holds a previous run and
+    overwrite is off, or it is not a results directory)."""
+
+
+@dataclass
+class RunOutcome:
+    """What :func:`run_scenario` did: the results directory, "ok" or
+    "failed", the metrics written, and the error message on failure."""
+
+    path: Path
+    name: str
+    status: str
+    metrics: dict
+    error: str = ""
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+
+def is_comparison_dir(directory: str | Path) -> bool:
+    return (Path(directory) / COMPARISON_FILE).is_file()
+
+
+def check_output_dir(path: str | Path, overwrite: bool,
+                     is_previous: Callable[[Path], bool] = is_results_dir) -> None:
+    """Raises OutputDirError if ``path`` cannot receive new results.
+
+    A missing or empty directory is fine. A directory that holds a previous
+    run (``is_previous``) needs ``overwrite``. Anything else (a file, a
+    non-empty directory that is not a previous run) is refused even with
+    ``overwrite``."""
+    path = Path(path)
+    if not path.exists():
+        return
+    if not path.is_dir():
+        raise OutputDirError(f"{path}: --out: exists and is not a directory")
+    if not any(path.iterdir()):
+        return
+    if not is_previous(path):
+        raise OutputDirError(
+            f"{path}: --out: is a non-empty directory that does not hold a previous run; "
+            "refusing to replace it"
+        )
+    if not overwrite:
+        raise OutputDirError(f"{path}: --out: holds a previous run; pass --overwrite to replace it")
+
+
+def _make_temp_dir(target: Path) -> Path:
+    target.parent.mkdir(parents=True, exist_ok=True)
+    return Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent))
+
+
+def _replace_dir(tmp: Path, target: Path) -> None:
+    """Renames ``tmp`` to ``target``, replacing an existing ``target``."""
+    if target.exists():
+        old = target.with_name(f".{target.name}.{uuid.uuid4().hex[:8]}.old")
+        os.rename(target, old)
+        os.rename(tmp, target)
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        os.rename(tmp, target)
+
+
+def end_effector_positions(handles: DiagramHandles, q: np.ndarray) -> np.ndarray:
+    """p_WE [N, 3] of the robot's end frame for each row of q, by forward
+    kinematics of the nominal model (the same kinematics as the robot)."""
+    plant = handles.nominal.plant
+    context = plant.CreateDefaultContext()
+    frame = plant.GetFrameByName(handles.plant.spec.end_frame)
+    out = np.empty((len(q), 3))
+    for k, q_k in enumerate(np.asarray(q, dtype=float)):
+        plant.SetPositions(context, q_k)
+        out[k] = frame.CalcPoseInWorld(context).translation()
+    return out
+
+
+def postprocess(handles: DiagramHandles, log: SimulationLog) -> dict[str, np.ndarray]:
+    """The contract's signals: the logs plus p_ee and p_ee_d."""
+    signals = dict(log.signals)
+    signals["p_ee"] = end_effector_positions(handles, signals["q"])
+    signals["p_ee_d"] = end_effector_positions(handles, signals["q_d"])
+    return signals
+
+
+def _non_finite(signals: dict[str, np.ndarray]) -> str:
+    for name, value in signals.items():
+        bad = ~np.isfinite(value)
+        if bad.any():
+            row = int(np.argwhere(bad)[0][0])
+            return f"non-finite {name} at t = {signals['t'][row]:.6g} s"
+    return ""
+
+
+def _metrics(scenario: Scenario, name: str, signals, log: SimulationLog,
+             total_wall: float) -> dict:
+    n = scenario.num_joints
+    tau_min, tau_max = scenario.saturation.limits(n)
+    metrics = {"status": "ok", "scenario_name": name, "robot": scenario.plant.robot}
+    metrics["joint_names"] = list(robot_spec(scenario.plant.robot).joint_names)
+    metrics["transient"] = scenario.transient
+    metrics.update(compute_metrics(
+        signals, transient=scenario.transient, tau_min=tau_min, tau_max=tau_max,
+        saturation_enabled=scenario.saturation.enabled,
+    ))
+    metrics["run"] = run_statistics(
+        wall_time=log.wall_time,
+        simulated_time=log.final_time - scenario.simulator.start_time,
+        num_steps=log.num_steps,
+        num_derivative_evaluations=log.num_derivative_evaluations,
+    )
+    metrics["run"]["total_wall_time"] = total_wall
+    return metrics
+
+
+def build(scenario: Scenario) -> DiagramHandles:
+    """Validates ``scenario`` and builds its diagram (ValueError naming the
+    field on bad configuration)."""
+    scenario.validate()
+    return build_diagram(scenario.diagram_config())
+
+
+def run_scenario(
+    scenario: Scenario,
+    out_dir: str | Path,
+    *,
+    name: str,
+    overwrite: bool = False,
+    progress: Callable[[float], None] | None = None,
+    figures: bool = True,
+    handles: DiagramHandles | None = None,
+) -> RunOutcome:
+    """Simulates ``scenario`` and writes its results directory ``out_dir``.
+
+    Bad input raises before anything is written: ValueError naming the field
+    for the configuration, OutputDirError for the directory. A simulation
+    error does not raise: the directory is written with status "failed",
+    the error, and the signals logged up to the failure.
+
+    ``handles`` may pass a diagram already built from ``scenario`` by
+    :func:`build`.
+    """
+    out_dir = Path(out_dir)
+    check_output_dir(out_dir, overwrite)
+    if not name:
+        raise ValueError("name: must not be empty")
+    start = time.perf_counter()
+    if handles is None:
+        handles = build(scenario)
+    dump_scenario(scenario, name)  # fails before any work if it cannot round-trip
+    tmp = _make_temp_dir(out_dir)
+    try:
+        write_scenario(tmp, name, scenario)
+        error = ""
+        try:
+            log = simulate(handles, final_time=scenario.final_time,
+                           simulator_config=scenario.simulator, progress=progress)
+        except SimulationFailure as e:
+            log, error = e.log, str(e)
+        signals = postprocess(handles, log)
+        if not error:
+            error = _non_finite(signals)
+        if error:
+            metrics = {
+                "status": "failed", "scenario_name": name, "error": error,
+                "run": run_statistics(
+                    wall_time=log.wall_time,
+                    simulated_time=log.final_time - scenario.simulator.start_time,
+                    num_steps=log.num_steps,
+                    num_derivative_evaluations=log.num_derivative_evaluations,
+                ),
+            }
+            try:
+                check_signals(signals, scenario.num_joints)
+                write_log(tmp, signals, scenario.num_joints)
+            except ValueError:
+                pass  # nothing usable was logged
+            write_metrics(tmp, metrics)
+            _replace_dir(tmp, out_dir)
+            return RunOutcome(out_dir, name, "failed", metrics, error)
+        write_log(tmp, signals, scenario.num_joints)
+        metrics = _metrics(scenario, name, signals, log, time.perf_counter() - start)
+        write_metrics(tmp, metrics)
+        if figures:
+            from drake_admittance.plotting import save_figures
+
+            save_figures(_results_from(name, scenario, metrics, signals, tmp), tmp)
+        _replace_dir(tmp, out_dir)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return RunOutcome(out_dir, name, "ok", metrics)
+
+
+def _results_from(name, scenario, metrics, signals, path) -> Results:
+    results = Results(name=name, scenario=scenario, metrics=metrics, path=path)
+    for k, v in signals.items():
+        setattr(results, k, v)
+    return results
+
+
+# ------------------------------------------------------------------ compare
+
+
+@dataclass
+class CompareOutcome:
+    path: Path
+    outcomes: list[RunOutcome]
+
+    @property
+    def ok(self) -> bool:
+        return all(o.ok for o in self.outcomes)
+
+
+def _run_variant(args: tuple) -> tuple[str, str, dict, str]:
+    """Worker: reloads the scenario from its YAML dump (so the worker runs
+    exactly what the parent resolved) and runs it."""
+    text, name, out_dir, progress_every = args
+    scenario = _scenario_from_text(text, name)
+    progress = _line_progress(name, scenario.final_time, progress_every) if progress_every else None
+    try:
+        outcome = run_scenario(scenario, out_dir, name=name, progress=progress)
+    except Exception:
+        return name, "failed", {}, traceback.format_exc(limit=3)
+    return name, outcome.status, outcome.metrics, outcome.error
+
+
+def _scenario_from_text(text: str, name: str) -> Scenario:
+    from pydrake.common.yaml import yaml_load_typed
+
+    return yaml_load_typed(schema=Scenario, data=text, child_name=name)
+
+
+def _line_progress(label: str, final_time: float, every: float) -> Callable[[float], None]:
+    """Prints "label: 40% (t = 8.0 / 20.0 s)" lines each ``every`` fraction."""
+    import sys
+
+    state = {"next": every}
+
+    def report(t: float) -> None:
+        fraction = t / final_time if final_time > 0 else 1.0
+        if fraction >= state["next"]:
+            print(f"{label}: {100 * fraction:3.0f}% (t = {t:.1f} / {final_time:.1f} s)",
+                  file=sys.stderr, flush=True)
+            while state["next"] <= fraction:
+                state["next"] += every
+
+    return report
+
+
+def run_comparison(
+    scenarios: Sequence[tuple[str, Scenario]],
+    out_dir: str | Path,
+    *,
+    comparison: Comparison | None = None,
+    overwrite: bool = False,
+    jobs: int | None = None,
+    progress: bool = False,
+    figures: bool = True,
+) -> CompareOutcome:
+    """Runs each (name, scenario) in its own process, up to ``jobs`` at a
+    time (default: the number of CPUs), into ``out_dir/<name>``, then writes
+    ``comparison.json`` and the overlaid figures into ``out_dir``.
+
+    Every scenario is validated and built once in this process first, so bad
+    input raises (ValueError naming the field) before any simulation.
+    """
+    out_dir = Path(out_dir)
+    check_output_dir(out_dir, overwrite, is_previous=is_comparison_dir)
+    names = [name for name, _ in scenarios]
+    if not names:
+        raise ValueError("scenarios: need at least one scenario to compare")
+    if len(set(names)) != len(names):
+        raise ValueError(f"scenarios: a scenario is listed twice: {names}")
+    comparison = comparison or Comparison(scenarios=names)
+    texts = []
+    for name, scenario in scenarios:
+        try:
+            build(scenario)
+        except ValueError as e:
+            raise VariantError(name, e) from e
+        validate_joints(comparison.plot_joints, scenario.num_joints, "plot_joints")
+        texts.append(dump_scenario(scenario, name))
+    if jobs is None:
+        jobs = os.cpu_count() or 1
+    if jobs < 1:
+        raise ValueError(f"jobs: must be >= 1, got {jobs}")
+    jobs = min(jobs, len(names))
+    tmp = _make_temp_dir(out_dir)
+    try:
+        work = [(text, name, str(tmp / name), 0.1 if progress else 0.0)
+                for text, name in zip(texts, names, strict=True)]
+        if jobs == 1:
+            results = [_run_variant(w) for w in work]
+        else:
+            with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")) as pool:
+                results = list(pool.map(_run_variant, work))
+        outcomes = [
+            RunOutcome(tmp / name, name, status, metrics, error)
+            for name, status, metrics, error in results
+        ]
+        summary = {
+            "description": comparison.description,
+            "scenarios": names,
+            "figures": list(comparison.figures),
+            "plot_joints": list(comparison.plot_joints),
+            "status": {o.name: o.status for o in outcomes},
+        }
+        (tmp / COMPARISON_FILE).write_text(json.dumps(summary, indent=2) + "\n")
+        if figures and all(o.ok for o in outcomes):
+            save_comparison_figures(tmp)
+        _replace_dir(tmp, out_dir)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return CompareOutcome(out_dir, [
+        RunOutcome(out_dir / o.name, o.name, o.status, o.metrics, o.error) for o in outcomes
+    ])
+
+
+def load_comparison(directory: str | Path) -> tuple[dict, list[Results]]:
+    """The comparison summary and each member's Results."""
+    d = Path(directory)
+    try:
+        summary = json.loads((d / COMPARISON_FILE).read_text())
+    except (OSError, json.JSONDecodeError) as e:
+        raise OutputDirError(f"{d / COMPARISON_FILE}: unreadable: {e}") from None
+    return summary, [load_results(d / name) for name in summary["scenarios"]]
+
+
+def save_comparison_figures(directory: str | Path, kinds: Sequence[str] | None = None
+                            ) -> list[Path]:
+    """(Re)draws the overlaid figures of a comparison directory."""
+    from drake_admittance.plotting import save_figures
+
+    summary, members = load_comparison(directory)
+    kinds = list(kinds or summary.get("figures") or [])
+    return save_figures(members, directory, kinds or None, summary.get("plot_joints") or None)
+
+
+def remake_figures(directory: str | Path, kinds: Sequence[str] | None = None) -> list[Path]:
+    """Redraws the figures of a results or comparison directory from its
+    files, without simulating."""
+    from drake_admittance.plotting import save_figures
+
+    d = Path(directory)
+    if is_comparison_dir(d):
+        summary, _ = load_comparison(d)
+        paths = []
+        for name in summary["scenarios"]:
+            paths += remake_figures(d / name, kinds)
+        return paths + save_comparison_figures(d, kinds)
+    results = load_results(d)
+    if not results.ok:
+        raise OutputDirError(f"{d}: the run has status '{results.status}'; nothing to plot")
+    if not (d / LOG_FILE).is_file():
+        raise OutputDirError(f"{d / LOG_FILE}: missing")
+    return save_figures(results, d, kinds)
