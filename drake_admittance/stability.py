@@ -1,0 +1,72 @@
+"""The gain conditions of the paper's stability proof (appendix, eq. 46).
+
+The proof needs, with diagonal gains,
+
+    K_v − I ≥ 0                 (e_v term)
+    2 K_ξ − I − K_vᵀ K_v ≥ 0    (ξ term, only with the compensator)
+
+and positive M_d, C_d, K_d (admittance) and K_p (observer). A violation is a
+warning, not an error: the paper's own Test B gains (K_ξ = 0 on six joints)
+violate the second condition.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from drake_admittance.adaptive_impedance import AdaptiveImpedanceConfig
+from drake_admittance.adaptive_nn_controller import AdaptiveNNConfig
+from drake_admittance.computed_torque import ComputedTorqueConfig
+from drake_admittance.momentum_observer import MomentumObserverConfig
+from drake_admittance.validation import per_joint
+
+
+def _joints(mask: np.ndarray, names) -> str:
+    return ", ".join(names[i] for i in np.flatnonzero(mask))
+
+
+def stability_warnings(config, joint_names) -> list[str]:
+    """Returns one message per violated condition, naming the joints and values.
+
+    ``config`` is a DiagramConfig; ``joint_names`` the robot's joint names.
+    """
+    names = list(joint_names)
+    n = len(names)
+    warnings: list[str] = []
+    controller = config.controller
+    if isinstance(controller, AdaptiveImpedanceConfig):
+        controller = controller.nn
+    K_v = None
+    if isinstance(controller, (AdaptiveNNConfig, ComputedTorqueConfig)):
+        K_v = per_joint(controller.K_v, n, "controller.K_v")
+        bad = K_v - 1.0 < 0
+        if bad.any():
+            warnings.append(
+                f"stability: K_v − I ≥ 0 violated on {_joints(bad, names)} "
+                f"(K_v = {K_v[bad].tolist()})"
+            )
+    if config.compensator is not None and K_v is not None:
+        K_xi = per_joint(config.compensator.K_xi, n, "compensator.K_xi")
+        margin = 2.0 * K_xi - 1.0 - K_v**2
+        bad = margin < 0
+        if bad.any():
+            warnings.append(
+                f"stability: 2K_ξ − I − K_vᵀK_v ≥ 0 violated on {_joints(bad, names)} "
+                f"(2K_ξ − 1 − K_v² = {np.round(margin[bad], 6).tolist()})"
+            )
+    if config.admittance is not None:
+        a = config.admittance
+        needed = {"MCK": ("M_d", "C_d", "K_d"), "CK": ("C_d", "K_d"), "K": ("K_d",)}
+        for field in needed.get(a.form, ()):
+            values = per_joint(getattr(a, field), n, f"admittance.{field}")
+            bad = ~(values > 0)
+            if bad.any():
+                warnings.append(
+                    f"stability: admittance {field} > 0 violated on {_joints(bad, names)}"
+                )
+    if isinstance(config.observer, MomentumObserverConfig):
+        K_p = per_joint(config.observer.K_p, n, "observer.K_p")
+        bad = ~(K_p > 0)
+        if bad.any():
+            warnings.append(f"stability: observer K_p > 0 violated on {_joints(bad, names)}")
+    return warnings
