@@ -1,0 +1,178 @@
+"""Times every shipped scenario at full length, against a C++ reference diagram.
+
+For each scenario (every named scenario of every shipped file) it reports the
+wall time, real-time factor, integrator steps and derivative evaluations per
+simulated second, and µs per derivative evaluation; and, in the same run, the
+same figures for a reference diagram with the same plant, obstacle and
+trajectory driven by Drake's C++ ``InverseDynamicsController``. With
+``--accuracy-check`` it also reruns each scenario at accuracy 1e-7 and reports
+the largest joint-position deviation of the benchmarked run from it.
+
+    python benchmarks/run_benchmarks.py --out benchmark.json
+    python benchmarks/run_benchmarks.py --only baxter_admittance --accuracy-check
+
+Independent runs go in parallel across the cores (``--jobs``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+
+
+def _reference_run(scenario) -> dict:
+    """The scenario's plant, obstacle and trajectory under Drake's C++
+    InverseDynamicsController (PID on the full nominal model)."""
+    from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+    from pydrake.systems.controllers import InverseDynamicsController
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource, Multiplexer
+
+    from drake_admittance.plant import add_robot_plant, make_nominal_plant
+    from drake_admittance.trajectory import SinusoidTrajectory
+
+    builder = DiagramBuilder()
+    handles = add_robot_plant(builder, scenario.plant)
+    n = handles.spec.num_joints
+    zeros = builder.AddSystem(ConstantVectorSource(np.zeros(n)))
+    builder.Connect(zeros.get_output_port(), handles.applied_torque_input)
+    nominal = make_nominal_plant(scenario.plant)
+    kp, kd = np.full(n, 51.0), np.full(n, 5.0)
+    controller = builder.AddSystem(
+        InverseDynamicsController(nominal, kp, np.zeros(n), kd, True)
+    )
+    trajectory = builder.AddSystem(SinusoidTrajectory(n, scenario.trajectory))
+    mux = builder.AddSystem(Multiplexer([n, n]))
+    builder.Connect(trajectory.GetOutputPort("q_d"), mux.get_input_port(0))
+    builder.Connect(trajectory.GetOutputPort("v_d"), mux.get_input_port(1))
+    builder.Connect(mux.get_output_port(), controller.get_input_port_desired_state())
+    builder.Connect(
+        trajectory.GetOutputPort("a_d"), controller.get_input_port_desired_acceleration()
+    )
+    plant = handles.plant
+    builder.Connect(
+        plant.get_state_output_port(handles.model_instance),
+        controller.get_input_port_estimated_state(),
+    )
+    builder.Connect(
+        controller.get_output_port_control(),
+        plant.get_actuation_input_port(handles.model_instance),
+    )
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(scenario.simulator, simulator)
+    context = simulator.get_mutable_context()
+    q0 = np.asarray(scenario.q0 or handles.spec.q0, dtype=float)
+    plant.SetPositions(plant.GetMyMutableContextFromRoot(context), q0 * np.ones(n))
+    simulator.Initialize()
+    start = time.perf_counter()
+    simulator.AdvanceTo(scenario.final_time)
+    wall = time.perf_counter() - start
+    integrator = simulator.get_integrator()
+    return _figures(scenario.final_time, wall, integrator.get_num_steps_taken(),
+                    integrator.get_num_derivative_evaluations())
+
+
+def _figures(final_time, wall, steps, derivatives) -> dict:
+    return {
+        "wall_time_s": wall,
+        "real_time_factor": final_time / wall,
+        "steps_per_sim_s": steps / final_time,
+        "derivatives_per_sim_s": derivatives / final_time,
+        "us_per_derivative": 1e6 * wall / max(derivatives, 1),
+    }
+
+
+def _scenario_run(scenario, accuracy=None) -> tuple[dict, dict]:
+    from drake_admittance.run import build
+    from drake_admittance.simulate import simulate
+
+    scenario = copy.deepcopy(scenario)
+    if accuracy is not None:
+        scenario.simulator.accuracy = accuracy
+    handles = build(scenario)
+    start = time.perf_counter()
+    log = simulate(handles, final_time=scenario.final_time,
+                   simulator_config=scenario.simulator)
+    wall = time.perf_counter() - start
+    return (
+        _figures(scenario.final_time, wall, log.num_steps, log.num_derivative_evaluations),
+        {"t": log.signals["t"], "q": log.signals["q"]},
+    )
+
+
+def benchmark_one(args) -> dict:
+    path, name, accuracy_check = args
+    from drake_admittance.scenario import load_scenario
+
+    _, scenario = load_scenario(path, name)
+    row = {"scenario": name, "file": os.path.basename(str(path)),
+           "final_time_s": scenario.final_time,
+           "integrator": scenario.simulator.integration_scheme,
+           "accuracy": scenario.simulator.accuracy}
+    row["diagram"], log = _scenario_run(scenario)
+    row["cpp_reference"] = _reference_run(scenario)
+    row["derivative_cost_ratio"] = (
+        row["diagram"]["us_per_derivative"] / row["cpp_reference"]["us_per_derivative"]
+    )
+    if accuracy_check:
+        tight, tight_log = _scenario_run(scenario, accuracy=1e-7)
+        q_tight = np.column_stack([
+            np.interp(log["t"], tight_log["t"], tight_log["q"][:, j])
+            for j in range(log["q"].shape[1])
+        ])
+        row["accuracy_1e-7_wall_time_s"] = tight["wall_time_s"]
+        row["max_q_deviation_rad"] = float(np.abs(log["q"] - q_tight).max())
+    return row
+
+
+def main(argv=None) -> int:
+    from drake_admittance.scenario import read_scenario_file, shipped_scenario_files
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default="benchmark.json", help="JSON file to write")
+    parser.add_argument("--only", action="append", default=[],
+                        help="benchmark only this scenario name (repeatable)")
+    parser.add_argument("--accuracy-check", action="store_true",
+                        help="also rerun at accuracy 1e-7 and report the deviation")
+    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
+    args = parser.parse_args(argv)
+
+    tasks = []
+    for path in shipped_scenario_files():
+        for name in read_scenario_file(path).names:
+            if not args.only or name in args.only:
+                tasks.append((str(path), name, args.accuracy_check))
+    start = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+        rows = list(pool.map(benchmark_one, tasks))
+    total = time.perf_counter() - start
+
+    header = (f"{'scenario':34s} {'T [s]':>6s} {'wall [s]':>9s} {'RTF':>7s} "
+              f"{'steps/s':>9s} {'derivs/s':>9s} {'µs/deriv':>9s} {'C++ RTF':>8s} "
+              f"{'C++ µs/d':>9s} {'ratio':>6s} {'max Δq':>9s}")
+    print(header)
+    for r in rows:
+        d, c = r["diagram"], r["cpp_reference"]
+        dev = r.get("max_q_deviation_rad")
+        print(f"{r['scenario']:34s} {r['final_time_s']:6.1f} {d['wall_time_s']:9.2f} "
+              f"{d['real_time_factor']:7.2f} {d['steps_per_sim_s']:9.0f} "
+              f"{d['derivatives_per_sim_s']:9.0f} {d['us_per_derivative']:9.1f} "
+              f"{c['real_time_factor']:8.1f} {c['us_per_derivative']:9.1f} "
+              f"{r['derivative_cost_ratio']:6.1f} "
+              f"{'' if dev is None else format(dev, '9.2e')}")
+    print(f"total wall time {total:.1f} s with {args.jobs} parallel jobs")
+    with open(args.out, "w") as f:
+        json.dump({"total_wall_time_s": total, "jobs": args.jobs, "rows": rows}, f, indent=2)
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
