@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import ValueProducer
 
 from drake_admittance.controller_base import ControllerBase
 from drake_admittance.rbf import RbfConfig, RbfFeatures
@@ -189,6 +191,17 @@ class AdaptiveNNController(ControllerBase):
             self._tickets(self._q_r, self._v_r, self._a_r, self._x, self._tau_ext_hat, self._xi)
             | {self.xc_ticket()}
         )
+        # The errors, features and weights are needed by both the torque
+        # output and the weight derivatives: computed once per context.
+        self._terms_cache = self.DeclareCacheEntry(
+            description="errors, RBF features and weights",
+            value_producer=ValueProducer(
+                allocate=lambda: AbstractValue.Make(object()),
+                calc=lambda context, value: value.set_value(self._compute_terms(context)),
+            ),
+            prerequisites_of_calc=self._tickets(self._q_r, self._v_r, self._a_r, self._x)
+            | {self.xc_ticket()},
+        )
         self.DeclareVectorOutputPort(
             "weights_norm",
             3,
@@ -220,6 +233,9 @@ class AdaptiveNNController(ControllerBase):
         return np.array([np.linalg.norm(part) for part in self.unpack(w)])
 
     def _terms(self, context):
+        return self._terms_cache.Eval(context)
+
+    def _compute_terms(self, context):
         err = self.errors(context)
         q, v = err["q"], err["v"]
         S_q = self.features_q(q)

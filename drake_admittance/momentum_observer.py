@@ -5,7 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from drake_admittance.nominal_model import NominalModel
 from drake_admittance.validation import per_joint, require_nonnegative, require_positive
@@ -75,6 +76,18 @@ class MomentumObserver(LeafSystem):
         self._x = self.DeclareVectorInputPort("x", 2 * n)
         self._tau = self.DeclareVectorInputPort("tau_applied", n)
         self.DeclareContinuousState(n)
+        # r = K_p (p − p̂), needed by the output and the derivatives.
+        self._residual_cache = self.DeclareCacheEntry(
+            description="momentum residual r",
+            value_producer=ValueProducer(
+                allocate=lambda: AbstractValue.Make(object()),
+                calc=lambda context, value: value.set_value(self._compute_residual(context)),
+            ),
+            prerequisites_of_calc={
+                self.input_port_ticket(self._x.get_index()),
+                self.xc_ticket(),
+            },
+        )
         self.DeclareVectorOutputPort(
             "tau_ext_hat",
             n,
@@ -106,6 +119,9 @@ class MomentumObserver(LeafSystem):
         context.SetContinuousState(self.momentum(np.asarray(x0, dtype=float)))
 
     def _residual(self, context) -> np.ndarray:
+        return self._residual_cache.Eval(context)
+
+    def _compute_residual(self, context) -> np.ndarray:
         x = self._x.Eval(context)
         p_hat = context.get_continuous_state_vector().CopyToVector()
         return self._K_p * (self.momentum(x) - p_hat)

@@ -60,18 +60,23 @@ class SinusoidTrajectory(LeafSystem):
             [per_joint(t.phase, n, f"{where}.terms[{k}].phase")
              for k, t in enumerate(config.terms)]
         ).reshape(-1, n)
+        self._memo = None
         time_only = {self.time_ticket()}
         self.DeclareVectorOutputPort("q_d", n, self._calc_q, prerequisites_of_calc=time_only)
         self.DeclareVectorOutputPort("v_d", n, self._calc_v, prerequisites_of_calc=time_only)
         self.DeclareVectorOutputPort("a_d", n, self._calc_a, prerequisites_of_calc=time_only)
 
     def value(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(q_d, q̇_d, q̈_d) at time t."""
+        """(q_d, q̇_d, q̈_d) at time t (the last time's values are memoized:
+        they depend on t alone)."""
+        if self._memo is not None and self._memo[0] == t:
+            return self._memo[1]
         arg = self._w * t + self._phi
         s, c = np.sin(arg), np.cos(arg)
         q = self._offset + (self._a * s).sum(axis=0)
         v = (self._a * self._w * c).sum(axis=0)
         a = -(self._a * self._w**2 * s).sum(axis=0)
+        self._memo = (t, (q, v, a))
         return q, v, a
 
     def _calc_q(self, context, output) -> None:
