@@ -14,6 +14,7 @@ from drake_admittance.diagram import DiagramConfig, GroundTruthObserver, ZeroObs
 from drake_admittance.external_torque import ConstantTorque
 from drake_admittance.momentum_observer import MomentumObserverConfig
 from drake_admittance.pd_gravity import PdGravityConfig
+from drake_admittance.plant import PlantConfig
 from drake_admittance.saturation import SaturationConfig
 from drake_admittance.saturation_compensator import SaturationCompensatorConfig
 from drake_admittance.simulate import simulate
@@ -187,3 +188,20 @@ def test_build_does_not_mutate_config():
     handles = build_diagram(config)
     assert repr(config) == before
     assert handles.config is not config
+
+
+def test_same_config_gives_bit_identical_logs():
+    config = DiagramConfig(
+        plant=PlantConfig(robot="planar"),
+        trajectory=TrajectoryConfig(terms=[SinusoidTerm(amplitude=[1.25, 0.0],
+                                                        frequency=[0.25])]),
+        compensator=SaturationCompensatorConfig(),
+        saturation=SaturationConfig(tau_min=[-1.65], tau_max=[1.65]),
+        gravity_compensation=False,
+        q0=[0.3, 0.0],
+    )
+    first = simulate(build_diagram(config), final_time=1.0).signals
+    second = simulate(build_diagram(config), final_time=1.0).signals
+    assert first.keys() == second.keys()
+    for name in first:
+        np.testing.assert_array_equal(first[name], second[name])
