@@ -225,7 +225,7 @@ def _set_contact_properties(props: ProximityProperties, contact: ContactConfig) 
     values = {
         "point_contact_stiffness": 2.0 * contact.point_stiffness,
         "hunt_crossley_dissipation": contact.hunt_crossley_dissipation,
-        "friction": CoulombFriction(contact.static_friction, contact.dynamic_friction),
+        "coulomb_friction": CoulombFriction(contact.static_friction, contact.dynamic_friction),
     }
     for name, value in values.items():
         if props.HasProperty("material", name):

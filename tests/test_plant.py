@@ -198,3 +198,25 @@ def test_payload_changes_simulated_but_not_nominal_model():
     g_l = -light.CalcGravityGeneralizedForces(c_l)
     # One more kilogram at the hand adds its weight's moment about s1.
     assert abs(g_h[1]) > abs(g_l[1]) + 1.0
+
+
+def test_contact_parameters_reach_every_collision_geometry():
+    contact = ContactConfig(point_stiffness=3.0e4, hunt_crossley_dissipation=2.0,
+                            static_friction=0.7, dynamic_friction=0.4)
+    builder = DiagramBuilder()
+    handles = add_robot_plant(builder, PlantConfig(
+        contact=contact, obstacle=ObstacleConfig(position=[1.0, 1.0, 1.0])))
+    inspector = handles.scene_graph.model_inspector()
+    plant = handles.plant
+    bodies = [plant.get_body(i) for i in plant.GetBodyIndices(handles.model_instance)]
+    geometries = [g for b in bodies for g in plant.GetCollisionGeometriesForBody(b)]
+    geometries += plant.GetCollisionGeometriesForBody(plant.world_body())
+    assert len(geometries) > 4
+    for geometry in geometries:
+        props = inspector.GetProximityProperties(geometry)
+        friction = props.GetProperty("material", "coulomb_friction")
+        assert friction.static_friction() == 0.7
+        assert friction.dynamic_friction() == 0.4
+        # Each geometry has twice the pair stiffness (series combination).
+        assert props.GetProperty("material", "point_contact_stiffness") == 6.0e4
+        assert props.GetProperty("material", "hunt_crossley_dissipation") == 2.0
