@@ -1,28 +1,240 @@
-"""The ``drake-admittance`` command line."""
+"""The ``drake-admittance`` command line (a thin layer over ``run``).
+
+    drake-admittance run [SCENARIO_FILE] [--scenario-name N] [--scenario-text Y]
+                         [--out DIR] [--overwrite] [--no-figures]
+    drake-admittance compare SCENARIO_FILE (--scenario-name A --scenario-name B ...
+                         | --comparison NAME) [--scenario-text Y] [--out DIR]
+                         [--overwrite] [--jobs N] [--no-figures]
+    drake-admittance list
+    drake-admittance plot DIR [--figure KIND ...]
+
+SCENARIO_FILE is a path, or the name of a shipped file (``baxter_saturation``
+or ``baxter_saturation.yaml``); without it ``run`` uses the shipped
+``baxter_admittance.yaml``. Without ``--scenario-name`` the scenario named
+like the file is used, else the file's first one.
+
+Exit status: 0 ok, 1 a simulation failed, 2 bad input. Bad input prints one
+line, ``drake-admittance: error: <file>: <field>: <what>``, on stderr.
+Progress goes to stderr, only when it is a terminal.
+"""
 
 from __future__ import annotations
 
 import argparse
 import sys
+import time
+from pathlib import Path
+
+from drake_admittance.results import ResultsError
+from drake_admittance.run import (
+    OutputDirError,
+    VariantError,
+    build,
+    check_output_dir,
+    is_comparison_dir,
+    remake_figures,
+    run_comparison,
+    run_scenario,
+)
+from drake_admittance.scenario import (
+    FIGURE_KINDS,
+    ScenarioError,
+    apply_override,
+    read_scenario_file,
+    resolve_scenario_path,
+    scenario_error,
+    shipped_scenario_files,
+)
+
+PROG = "drake-admittance"
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+
+
+class BadInput(Exception):
+    """Bad input; the message is the single line to print."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, same format as the other input errors
+        command = self.prog.removeprefix(PROG).strip()
+        raise BadInput(f"{command}: {message}" if command else message)
 
 
 def make_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="drake-admittance",
+    parser = _Parser(
+        prog=PROG,
         description="Force-sensorless admittance control with neural learning under "
         "actuator saturation, simulated in Drake.",
     )
-    parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    run = sub.add_parser("run", help="simulate one scenario and write its results directory")
+    run.add_argument("scenario_file", nargs="?", metavar="SCENARIO_FILE",
+                     help="scenario file or shipped file name (default: baxter_admittance)")
+    run.add_argument("--scenario-name", help="scenario of the file (default: see --help)")
+    _common(run)
+
+    compare = sub.add_parser("compare", help="simulate several scenarios in parallel and "
+                             "overlay their figures")
+    compare.add_argument("scenario_file", metavar="SCENARIO_FILE")
+    compare.add_argument("--scenario-name", action="append", default=[],
+                         help="a scenario to compare (repeat)")
+    compare.add_argument("--comparison", help="a comparison listed in the file")
+    compare.add_argument("--jobs", type=int, default=None,
+                         help="parallel processes (default: number of CPUs)")
+    _common(compare)
+
+    sub.add_parser("list", help="list the shipped scenarios and comparisons")
+
+    plot = sub.add_parser("plot", help="remake the figures of a results or comparison "
+                          "directory without simulating")
+    plot.add_argument("directory", metavar="DIR")
+    plot.add_argument("--figure", action="append", choices=FIGURE_KINDS, default=None,
+                      help="figure to draw (repeat; default: the scenario's)")
     return parser
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--scenario-text", default="", metavar="YAML",
+                   help="YAML mapping merged over the scenario, e.g. '{final_time: 0.5}'")
+    p.add_argument("--out", type=Path, default=None, metavar="DIR",
+                   help="results directory (default: results/<name>)")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace a previous run in the output directory")
+    p.add_argument("--no-figures", action="store_true", help="do not draw figures")
+
+
+class _Progress:
+    """Rewrites one stderr line with the simulated time, at most every 0.2 s."""
+
+    def __init__(self, label: str, final_time: float):
+        self._label = label
+        self._final = final_time
+        self._last = 0.0
+
+    def __call__(self, t: float) -> None:
+        now = time.monotonic()
+        if now - self._last < 0.2:
+            return
+        self._last = now
+        pct = 100.0 * t / self._final if self._final > 0 else 100.0
+        sys.stderr.write(f"\r{self._label}: t = {t:.2f} / {self._final:.2f} s ({pct:3.0f}%)")
+        sys.stderr.flush()
+
+    def done(self) -> None:
+        self._last = 0.0
+        self(self._final)
+        sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+def _load(scenario_arg: str | None, name: str | None, text: str):
+    path = resolve_scenario_path(scenario_arg)
+    scenario_file = read_scenario_file(path)
+    name = scenario_file.default_name() if name is None else name
+    scenario = scenario_file.load(name)
+    return scenario_file, name, apply_override(scenario, text, name)
+
+
+def _cmd_run(args) -> int:
+    scenario_file, name, scenario = _load(args.scenario_file, args.scenario_name,
+                                          args.scenario_text)
+    out = args.out if args.out is not None else Path("results") / name
+    check_output_dir(out, args.overwrite)
+    try:
+        handles = build(scenario)
+    except ValueError as e:
+        raise scenario_error(scenario_file.source, name, e) from None
+    tty = sys.stderr.isatty()
+    progress = _Progress(name, scenario.final_time) if tty else None
+    outcome = run_scenario(scenario, out, name=name, overwrite=args.overwrite,
+                           progress=progress, figures=not args.no_figures, handles=handles)
+    if progress is not None:
+        progress.done()
+    if not outcome.ok:
+        print(f"{PROG}: simulation failed: {outcome.path}: {outcome.error}", file=sys.stderr)
+        return EXIT_FAILED
+    print(outcome.path)
+    return EXIT_OK
+
+
+def _cmd_compare(args) -> int:
+    path = resolve_scenario_path(args.scenario_file)
+    scenario_file = read_scenario_file(path)
+    comparison = None
+    if args.comparison and args.scenario_name:
+        raise BadInput("compare: give --comparison or --scenario-name, not both")
+    if args.comparison:
+        comparison = scenario_file.require_comparison(args.comparison)
+        names = list(comparison.scenarios)
+        default_out = Path("results") / args.comparison
+    elif args.scenario_name:
+        names = list(args.scenario_name)
+        default_out = Path("results") / f"{path.stem}-compare"
+    else:
+        raise BadInput("compare: give --comparison NAME or --scenario-name (repeated)")
+    if len(set(names)) != len(names):
+        raise ScenarioError(scenario_file.source, "--scenario-name", "a scenario is given twice")
+    scenarios = []
+    for name in names:
+        scenario_file.require_name(name)
+        scenarios.append((name, apply_override(scenario_file.load(name), args.scenario_text,
+                                               name)))
+    if args.jobs is not None and args.jobs < 1:
+        raise BadInput(f"compare: --jobs: must be >= 1, got {args.jobs}")
+    out = args.out if args.out is not None else default_out
+    check_output_dir(out, args.overwrite, is_previous=is_comparison_dir)
+    try:
+        outcome = run_comparison(scenarios, out, comparison=comparison,
+                                 overwrite=args.overwrite, jobs=args.jobs,
+                                 progress=sys.stderr.isatty(), figures=not args.no_figures)
+    except VariantError as e:
+        raise scenario_error(scenario_file.source, e.name, e.error) from None
+    failed = [o for o in outcome.outcomes if not o.ok]
+    for o in failed:
+        print(f"{PROG}: simulation failed: {o.path}: {o.error}", file=sys.stderr)
+    print(outcome.path)
+    return EXIT_FAILED if failed else EXIT_OK
+
+
+def _cmd_list(args) -> int:
+    for path in shipped_scenario_files():
+        scenario_file = read_scenario_file(path)
+        print(path.name)
+        width = max(len(n) for n in [*scenario_file.names, *scenario_file.comparisons])
+        for name in scenario_file.names:
+            print(f"  {name:<{width}}  {scenario_file.descriptions[name]}")
+        for name, comparison in scenario_file.comparisons.items():
+            print(f"  {name:<{width}}  [comparison of {len(comparison.scenarios)}] "
+                  f"{comparison.description}")
+    return EXIT_OK
+
+
+def _cmd_plot(args) -> int:
+    paths = remake_figures(args.directory, args.figure)
+    for p in paths:
+        print(p)
+    return EXIT_OK
+
+
+COMMANDS = {"run": _cmd_run, "compare": _cmd_compare, "list": _cmd_list, "plot": _cmd_plot}
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = make_parser()
-    args = parser.parse_args(argv)
-    if args.command is None:
-        parser.print_help()
-        return 0
-    return 0
+    try:
+        args = parser.parse_args(argv)
+        if args.command is None:
+            parser.print_help()
+            return EXIT_OK
+        return COMMANDS[args.command](args)
+    except (BadInput, ScenarioError, OutputDirError, ResultsError) as e:
+        message = " ".join(str(e).split())  # exactly one line
+        print(f"{PROG}: error: {message}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

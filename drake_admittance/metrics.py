@@ -121,6 +121,10 @@ def compute_metrics(
             "tau_min": np.asarray(tau_min, dtype=float),
             "tau_max": np.asarray(tau_max, dtype=float),
             "fraction": saturation_fraction(s("tau_cmd"), tau_min, tau_max),
+            # Including the transient, where the initial error saturates most.
+            "fraction_whole_run": saturation_fraction(
+                np.asarray(signals["tau_cmd"], dtype=float), tau_min, tau_max
+            ),
         },
         "control": {
             "peak_abs_tau_cmd": max_abs(s("tau_cmd")),

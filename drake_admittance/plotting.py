@@ -14,7 +14,7 @@ joint_tracking     q against q_r (and q_d when they differ)    Figs 6, 7, 11,
 ee_tracking        p_ee against p_ee_d, and their difference   Fig 6
 tracking_error     q_r − q                                     Figs 8, 14, 18
 control_input      τ commanded, against the actuator limits    Figs 9, 15
-reference          q_d against q_r (trajectory adaptation)     Fig 10
+reference          q_d against q_r, and q_r − q_d              Fig 10
 observer           τ_ext against τ̂_ext                         Fig 12
 contact_torque     τ_ext (contact + applied) per joint         Fig 19
 =================  ==========================================  ==============
@@ -89,8 +89,9 @@ def _finish(fig: Figure, axes: np.ndarray) -> Figure:
                 handles.append(h)
                 labels.append(label)
     if handles:
-        fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 4),
-                   fontsize="small")
+        longest = max(len(label) for label in labels)
+        ncols = max(1, min(len(labels), 4, 100 // max(longest, 1)))
+        fig.legend(handles, labels, loc="outside lower center", ncols=ncols, fontsize="small")
     return fig
 
 
@@ -159,27 +160,33 @@ def plot_control_input(results, joints=None) -> Figure:
         ax = axes[row, 0]
         for i, r in enumerate(items):
             ax.plot(r.t, r.tau_cmd[:, j], **_style(i), label=_label(items, r, "τ_cmd"))
-        sat = items[0].metrics.get("saturation", {})
-        if sat.get("tau_min") and sat.get("tau_max"):
-            for bound in (sat["tau_min"][j], sat["tau_max"][j]):
-                ax.axhline(bound, color="k", linestyle="--", linewidth=0.8,
-                           label="limits" if sat.get("enabled") else "limits (disabled)")
+        applied = any(r.scenario.saturation.enabled for r in items)
+        lower, upper = items[0].scenario.saturation.limits(items[0].n)
+        for bound in (lower[j], upper[j]):
+            ax.axhline(bound, color="k", linestyle="--", linewidth=0.8,
+                       label="actuator limits" if applied else "actuator limits (not applied)")
         ax.set_ylabel(f"{items[0].joint_names[j]} [N·m]")
     return _finish(fig, axes)
 
 
 def plot_reference(results, joints=None) -> Figure:
-    """The desired q_d against the admittance reference q_r."""
+    """The desired q_d against the admittance reference q_r (left) and the
+    deviation q_r − q_d (right), with the applied-torque window shaded."""
     items = _as_list(results)
     joints = _joints(items, joints)
-    fig, axes = _grid(len(joints), "Trajectory adaptation: q_d and q_r")
+    fig, axes = _grid(len(joints), "Trajectory adaptation: q_d and q_r", cols=2)
     for row, j in enumerate(joints):
-        ax = axes[row, 0]
-        _shade_windows(ax, items)
-        ax.plot(items[0].t, items[0].q_d[:, j], color="k", linestyle=":", label="q_d")
+        left, right = axes[row]
+        for ax in (left, right):
+            _shade_windows(ax, items)
+        left.plot(items[0].t, items[0].q_d[:, j], color="k", linestyle=":", label="q_d")
         for i, r in enumerate(items):
-            ax.plot(r.t, r.q_r[:, j], **_style(i), label=_label(items, r, "q_r"))
-        ax.set_ylabel(f"{items[0].joint_names[j]} [rad]")
+            left.plot(r.t, r.q_r[:, j], **_style(i), label=_label(items, r, "q_r"))
+            right.plot(r.t, r.q_r[:, j] - r.q_d[:, j], **_style(i),
+                       label=_label(items, r, "q_r − q_d"))
+        name = items[0].joint_names[j]
+        left.set_ylabel(f"{name} [rad]")
+        right.set_ylabel(f"{name} q_r − q_d [rad]")
     return _finish(fig, axes)
 
 

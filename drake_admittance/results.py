@@ -20,7 +20,7 @@ plotting.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -65,7 +65,6 @@ class Results:
     weights_norm: np.ndarray | None = None
     p_ee: np.ndarray | None = None
     p_ee_d: np.ndarray | None = None
-    extra: dict = field(default_factory=dict)
 
     @property
     def status(self) -> str:

@@ -107,7 +107,10 @@ class Scenario(DiagramConfig):
     def validate(self) -> None:
         """Checks the run settings; the subsystem configs are checked when
         the diagram is built. Raises ValueError naming the field."""
-        robot_spec(self.plant.robot)
+        try:
+            robot_spec(self.plant.robot)
+        except ValueError as e:
+            raise ValueError(f"plant.{e}") from None
         start = self.simulator.start_time
         if not (math.isfinite(start) and start >= 0):
             raise ValueError(f"simulator.start_time: must be finite and >= 0, got {start}")

@@ -14,6 +14,14 @@
 # s0 = -0.265 rad, the w2 housing and the hand cuff from about -0.29 rad.
 # q_d passes -0.265 rad downwards at t = 3.70 s and comes back at 5.72 s
 # (again 9.98-12.0 s), so each swing to -0.5 rad is blocked ~0.23 rad early.
+#
+# Integrator: a fixed 0.2 ms runge_kutta3 step instead of the error-
+# controlled default. The gripper's collision box meets the wall face to
+# face; Drake's point contact then jumps between the face's corners, and the
+# error-controlled integrator at accuracy 1e-4 needed 30-100 s of wall time
+# per 0.5 s of contact (the system is not stiff there: a fixed 0.2 ms step is
+# stable). The fixed step runs at ~0.45x real time; halving it changed the
+# peak s0 contact torque by ~1.5 % (wrist impact spikes by up to ~15 %).
 
 _baxter_wall: &baxter_wall
   plant:
@@ -49,6 +57,11 @@ _baxter_wall: &baxter_wall
   external_torque: null
   final_time: 14.0
   transient: 1.0
+  simulator:
+    integration_scheme: runge_kutta3
+    use_error_control: false
+    max_step_size: 2.0e-4
+    accuracy: 1.0e-4
   figures: [joint_tracking, contact_torque, observer, ee_tracking, reference]
   plot_joints: [0]
 

@@ -17,6 +17,10 @@
 #   keeps going to 1.25 rad and comes back below 0.783 rad at t = 9.9 s.
 # - Contact: the plant's default compliant point contact (10 kN/m).
 # - final_time 30 s: one contact episode and one free swing the other way.
+# - planar_collision_admittance_no_feedforward (ablation, not in the paper):
+#   eq. (26) subtracts tau_ext_hat, which in contact turns the observer into
+#   a force integrator; with the paper's admittance (zeta = 0.5) the arm then
+#   bounces off the box. Without the feed-forward it settles against it.
 
 _planar_collision: &planar_collision
   plant:
@@ -75,9 +79,30 @@ planar_collision_impedance:
   admittance: null
   figures: [joint_tracking, tracking_error, contact_torque, observer]
 
+planar_collision_admittance_no_feedforward:
+  <<: *planar_collision
+  description: "IV-D ablation: as planar_collision_admittance without the -tau_ext_hat feed-forward of eq. (26)"
+  controller: !AdaptiveNNConfig
+    K: [10.0]
+    K_v: [5.0]
+    K_s: [0.2]
+    robust_term: boundary_layer
+    boundary_width: 0.05
+    tau_ext_feedforward: false
+    D: {theta: [0.01], delta: [15.0]}
+    C: {theta: [0.01], delta: [15.0]}
+    G: {theta: [0.01], delta: [15.0]}
+    rbf: {num_nodes: 7}
+  admittance: {form: MCK, M_d: [5.0], C_d: [10.0], K_d: [20.0]}
+
 comparisons:
   planar_collision:
     description: "IV-D, Figs 17-19: trajectories, tracking and contact torque, admittance vs adaptive impedance"
     scenarios: [planar_collision_admittance, planar_collision_impedance]
     figures: [joint_tracking, tracking_error, contact_torque]
+    plot_joints: [0]
+  planar_collision_ablation:
+    description: "IV-D ablation: the two methods plus admittance without the tau_ext_hat feed-forward"
+    scenarios: [planar_collision_admittance, planar_collision_admittance_no_feedforward, planar_collision_impedance]
+    figures: [joint_tracking, contact_torque, reference]
     plot_joints: [0]
