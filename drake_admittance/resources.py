@@ -8,20 +8,16 @@ directory.
 
 from __future__ import annotations
 
-import importlib.resources
 from pathlib import Path
 
 
 def _package_dir(subpackage: str) -> Path:
-    try:
-        root = importlib.resources.files(f"drake_admittance.{subpackage}")
-        path = Path(str(root))
-        if path.is_dir():
-            return path
-    except ModuleNotFoundError:
-        pass
-    # A source checkout imported without installation: the data folder sits
-    # beside the package folder.
+    # Installed: the data folder is the package data drake_admittance/<sub>.
+    installed = Path(__file__).resolve().parent / subpackage
+    if installed.is_dir():
+        return installed
+    # A source checkout (or an editable install): the data folder sits beside
+    # the package folder.
     return Path(__file__).resolve().parents[1] / subpackage
 
 

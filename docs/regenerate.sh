@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Regenerates the README's figures (docs/*.png) from full-length runs of the
+# shipped scenarios; about 5 minutes on 2 cores. Run from an environment
+# where drake-admittance is installed (e.g. .venv/bin on PATH).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=results/docs
+da=${DRAKE_ADMITTANCE:-drake-admittance}
+"$da" run baxter_nn_tracking --out "$out/baxter_nn_tracking" --overwrite
+"$da" run baxter_admittance --out "$out/baxter_admittance" --overwrite
+"$da" compare baxter_saturation --comparison baxter_saturation --out "$out/baxter_saturation" --overwrite
+"$da" compare planar_saturation_comparison --comparison planar_saturation --out "$out/planar_saturation" --overwrite
+"$da" compare planar_collision_comparison --comparison planar_collision_ablation --out "$out/planar_collision_ablation" --overwrite
+"$da" compare baxter_wall_contact --comparison baxter_wall --out "$out/baxter_wall" --overwrite
+cp "$out/baxter_nn_tracking/ee_tracking.png" docs/fig06_baxter_ee_tracking.png
+cp "$out/baxter_saturation/tracking_error.png" docs/fig08_baxter_saturation_tracking_error.png
+cp "$out/baxter_saturation/control_input.png" docs/fig09_baxter_saturation_control_input.png
+cp "$out/baxter_admittance/reference.png" docs/fig10_baxter_admittance_reference.png
+cp "$out/baxter_admittance/observer.png" docs/fig12_baxter_admittance_observer.png
+cp "$out/planar_saturation/control_input.png" docs/fig15_planar_saturation_control_input.png
+cp "$out/planar_saturation/joint_tracking.png" docs/fig13_planar_saturation_tracking.png
+cp "$out/planar_collision_ablation/contact_torque.png" docs/fig19_planar_collision_contact_torque.png
+cp "$out/baxter_wall/contact_torque.png" docs/baxter_wall_contact_torque.png
+echo "figures written to docs/"
