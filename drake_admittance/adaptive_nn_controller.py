@@ -68,6 +68,19 @@ def validate_robust(kind: str, width: float, where: str) -> None:
     require_positive([width], f"{where}.boundary_width")
 
 
+def tracking_gains(config, n: int, where: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Validated per-joint K (> 0), K_v (> 0) and K_s (≥ 0) of a controller
+    config that has them, and its robust-term settings."""
+    K = per_joint(config.K, n, f"{where}.K")
+    require_positive(K, f"{where}.K")
+    K_v = per_joint(config.K_v, n, f"{where}.K_v")
+    require_positive(K_v, f"{where}.K_v")
+    K_s = per_joint(config.K_s, n, f"{where}.K_s")
+    require_nonnegative(K_s, f"{where}.K_s")
+    validate_robust(config.robust_term, config.boundary_width, where)
+    return K, K_v, K_s
+
+
 def position_ranges(
     rbf: RbfConfig, limits: tuple[np.ndarray, np.ndarray], n: int, where: str
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -151,14 +164,8 @@ class AdaptiveNNController(ControllerBase):
         position_limits: tuple[np.ndarray, np.ndarray],
         where: str = "controller",
     ):
-        K = per_joint(config.K, n, f"{where}.K")
-        require_positive(K, f"{where}.K")
+        K, self._K_v, self._K_s = tracking_gains(config, n, where)
         super().__init__(n, K)
-        self._K_v = per_joint(config.K_v, n, f"{where}.K_v")
-        require_positive(self._K_v, f"{where}.K_v")
-        self._K_s = per_joint(config.K_s, n, f"{where}.K_s")
-        require_nonnegative(self._K_s, f"{where}.K_s")
-        validate_robust(config.robust_term, config.boundary_width, where)
         self._robust_kind = config.robust_term
         self._phi = float(config.boundary_width)
         self._s = float(config.e_q_coupling)

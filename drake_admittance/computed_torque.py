@@ -7,10 +7,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from drake_admittance.adaptive_nn_controller import _robust, validate_robust
+from drake_admittance.adaptive_nn_controller import _robust, tracking_gains
 from drake_admittance.controller_base import ControllerBase
 from drake_admittance.nominal_model import NominalModel
-from drake_admittance.validation import per_joint, require_nonnegative, require_positive
 
 
 @dataclass
@@ -40,14 +39,8 @@ class ComputedTorqueController(ControllerBase):
 
     def __init__(self, n: int, config: ComputedTorqueConfig, model: NominalModel,
                  where: str = "controller"):
-        K = per_joint(config.K, n, f"{where}.K")
-        require_positive(K, f"{where}.K")
+        K, self._K_v, self._K_s = tracking_gains(config, n, where)
         super().__init__(n, K)
-        self._K_v = per_joint(config.K_v, n, f"{where}.K_v")
-        require_positive(self._K_v, f"{where}.K_v")
-        self._K_s = per_joint(config.K_s, n, f"{where}.K_s")
-        require_nonnegative(self._K_s, f"{where}.K_s")
-        validate_robust(config.robust_term, config.boundary_width, where)
         self._robust_kind = config.robust_term
         self._phi = config.boundary_width
         self._gravity = config.gravity
