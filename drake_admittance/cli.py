@@ -2,9 +2,11 @@
 
     drake-admittance run [SCENARIO_FILE] [--scenario-name N] [--scenario-text Y]
                          [--out DIR] [--overwrite] [--no-figures]
+                         [--wall-time-limit SECONDS]
     drake-admittance compare SCENARIO_FILE (--scenario-name A --scenario-name B ...
                          | --comparison NAME) [--scenario-text Y] [--out DIR]
                          [--overwrite] [--jobs N] [--no-figures]
+                         [--wall-time-limit SECONDS]
     drake-admittance list
     drake-admittance plot DIR [--figure KIND ...]
 
@@ -13,8 +15,13 @@ or ``baxter_saturation.yaml``); without it ``run`` uses the shipped
 ``baxter_admittance.yaml``. Without ``--scenario-name`` the scenario named
 like the file is used, else the file's first one.
 
-Exit status: 0 ok, 1 a simulation failed, 2 bad input. Bad input prints one
-line, ``drake-admittance: error: <file>: <field>: <what>``, on stderr.
+Exit status: 0 ok; 1 a simulation failed or hit ``--wall-time-limit``
+(status "failed" / "timeout" in ``metrics.json``, logs up to then kept;
+for ``compare``, any member); 2 bad input; 130 interrupted by Ctrl-C
+(status "interrupted", logs up to then kept; a second Ctrl-C, or one
+outside the simulation, writes nothing). Bad input prints one line,
+``drake-admittance: error: <file>: <field>: <what>``, on stderr; each
+violated stability condition one line ``drake-admittance: warning: ...``.
 Progress goes to stderr, only when it is a terminal.
 """
 
@@ -47,7 +54,9 @@ from drake_admittance.scenario import (
 )
 
 PROG = "drake-admittance"
-EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+_FAILURE_WORDS = {"failed": "simulation failed", "timeout": "simulation timed out",
+                  "interrupted": "simulation interrupted"}
 
 
 class BadInput(Exception):
@@ -102,6 +111,20 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--overwrite", action="store_true",
                    help="replace a previous run in the output directory")
     p.add_argument("--no-figures", action="store_true", help="do not draw figures")
+    p.add_argument("--wall-time-limit", type=float, default=None, metavar="SECONDS",
+                   help="stop a simulation after this much wall-clock time, keeping its "
+                   "logs, with status 'timeout' (exit 1)")
+
+
+def _check_wall_time_limit(args) -> None:
+    limit = args.wall_time_limit
+    if limit is not None and not limit > 0:
+        raise BadInput(f"{args.command}: --wall-time-limit: must be > 0, got {limit}")
+
+
+def _report(outcome) -> None:
+    words = _FAILURE_WORDS.get(outcome.status, "simulation failed")
+    print(f"{PROG}: {words}: {outcome.path}: {outcome.error}", file=sys.stderr)
 
 
 class _Progress:
@@ -139,6 +162,7 @@ def _load(scenario_arg: str | None, name: str | None, text: str):
 def _cmd_run(args) -> int:
     scenario_file, name, scenario = _load(args.scenario_file, args.scenario_name,
                                           args.scenario_text)
+    _check_wall_time_limit(args)
     out = args.out if args.out is not None else Path("results") / name
     check_output_dir(out, args.overwrite)
     try:
@@ -148,12 +172,16 @@ def _cmd_run(args) -> int:
     tty = sys.stderr.isatty()
     progress = _Progress(name, scenario.final_time) if tty else None
     outcome = run_scenario(scenario, out, name=name, overwrite=args.overwrite,
-                           progress=progress, figures=not args.no_figures, handles=handles)
+                           progress=progress, figures=not args.no_figures, handles=handles,
+                           wall_time_limit=args.wall_time_limit)
     if progress is not None:
-        progress.done()
+        if outcome.ok:
+            progress.done()
+        else:
+            sys.stderr.write("\n")
     if not outcome.ok:
-        print(f"{PROG}: simulation failed: {outcome.path}: {outcome.error}", file=sys.stderr)
-        return EXIT_FAILED
+        _report(outcome)
+        return EXIT_INTERRUPTED if outcome.status == "interrupted" else EXIT_FAILED
     print(outcome.path)
     return EXIT_OK
 
@@ -182,18 +210,22 @@ def _cmd_compare(args) -> int:
                                                name)))
     if args.jobs is not None and args.jobs < 1:
         raise BadInput(f"compare: --jobs: must be >= 1, got {args.jobs}")
+    _check_wall_time_limit(args)
     out = args.out if args.out is not None else default_out
     check_output_dir(out, args.overwrite, is_previous=is_comparison_dir)
     try:
         outcome = run_comparison(scenarios, out, comparison=comparison,
                                  overwrite=args.overwrite, jobs=args.jobs,
-                                 progress=sys.stderr.isatty(), figures=not args.no_figures)
+                                 progress=sys.stderr.isatty(), figures=not args.no_figures,
+                                 wall_time_limit=args.wall_time_limit)
     except VariantError as e:
         raise scenario_error(scenario_file.source, e.name, e.error) from None
     failed = [o for o in outcome.outcomes if not o.ok]
     for o in failed:
-        print(f"{PROG}: simulation failed: {o.path}: {o.error}", file=sys.stderr)
+        _report(o)
     print(outcome.path)
+    if any(o.status == "interrupted" for o in failed):
+        return EXIT_INTERRUPTED
     return EXIT_FAILED if failed else EXIT_OK
 
 
@@ -234,7 +266,7 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -45,6 +45,7 @@ from drake_admittance.plant import (
     PlantConfig,
     PlantHandles,
     add_robot_plant,
+    check_obstacle_clearance,
     joint_position_limits,
     make_nominal_plant,
 )
@@ -180,6 +181,13 @@ def build_diagram(config: DiagramConfig, custom: dict[str, LeafSystem] | None = 
     limits = joint_position_limits(nominal.plant, spec)
 
     q0 = per_joint(config.q0, n, "q0") if config.q0 else np.array(spec.q0)
+    for i, name in enumerate(spec.joint_names):
+        lower, upper = limits[0][i], limits[1][i]
+        if not lower <= q0[i] <= upper:
+            raise ValueError(
+                f"q0: joint {name} (q0[{i}]) = {q0[i]:g} rad is outside its limits "
+                f"[{lower:g}, {upper:g}]"
+            )
     v0 = per_joint(config.v0, n, "v0") if config.v0 else np.zeros(n)
     x0 = np.concatenate([q0, v0])
     state_port = plant.get_state_output_port(plant_handles.model_instance)
@@ -315,6 +323,10 @@ def build_diagram(config: DiagramConfig, custom: dict[str, LeafSystem] | None = 
 
     diagram = builder.Build()
     diagram.set_name("admittance_control")
+    if plant_handles.obstacle_geometry is not None:
+        context = diagram.CreateDefaultContext()
+        plant.SetPositions(plant.GetMyMutableContextFromRoot(context), q0)
+        check_obstacle_clearance(plant_handles, context)
     return DiagramHandles(
         diagram=diagram,
         config=config,

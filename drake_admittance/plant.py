@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.geometry import (
     Box,
+    GeometryId,
     ProximityProperties,
     RoleAssign,
     SceneGraph,
@@ -184,13 +185,23 @@ class PlantHandles:
     spec: RobotSpec
     applied_torque_input: InputPort
     tau_ext_output: OutputPort
+    # The obstacle's collision geometry, None without an obstacle.
+    obstacle_geometry: GeometryId | None = None
 
 
-def _load_robot(plant: MultibodyPlant, config: PlantConfig) -> ModelInstanceIndex:
+def _load_robot(plant: MultibodyPlant, config: PlantConfig,
+                where: str = "plant") -> ModelInstanceIndex:
     spec = robot_spec(config.robot)
-    path = model_path(spec.model_file)
+    try:
+        path = model_path(spec.model_file)
+    except FileNotFoundError as e:
+        raise ValueError(f"{where}.robot: {e} (robot '{config.robot}')") from None
     parser = Parser(plant)
-    (instance,) = parser.AddModels(str(path))
+    try:
+        (instance,) = parser.AddModels(str(path))
+    except (RuntimeError, ValueError) as e:
+        first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        raise ValueError(f"{where}.robot: cannot load model file {path}: {first}") from None
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(spec.root_link, instance))
     if config.payload_mass > 0:
         end_body = plant.GetBodyByName(spec.end_body, instance)
@@ -252,6 +263,7 @@ def add_robot_plant(builder: DiagramBuilder, config: PlantConfig) -> PlantHandle
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
     plant.set_name("plant")
     instance = _load_robot(plant, config)
+    obstacle_geometry = None
     if config.obstacle is not None:
         o = config.obstacle
         X_WO = RigidTransform(
@@ -259,7 +271,7 @@ def add_robot_plant(builder: DiagramBuilder, config: PlantConfig) -> PlantHandle
             np.asarray(o.position, dtype=float),
         )
         box = Box(*o.size)
-        plant.RegisterCollisionGeometry(
+        obstacle_geometry = plant.RegisterCollisionGeometry(
             plant.world_body(), X_WO, box, "obstacle", _contact_properties(config.contact)
         )
         plant.RegisterVisualGeometry(
@@ -294,7 +306,35 @@ def add_robot_plant(builder: DiagramBuilder, config: PlantConfig) -> PlantHandle
         spec=spec,
         applied_torque_input=applied.get_input_port(),
         tau_ext_output=total.get_output_port(),
+        obstacle_geometry=obstacle_geometry,
     )
+
+
+def check_obstacle_clearance(handles: PlantHandles, root_context, where: str = "plant") -> None:
+    """Raises ValueError naming ``{where}.obstacle`` if the obstacle penetrates
+    a robot collision geometry at the plant positions in ``root_context``
+    (a context of the diagram holding the plant). Touching is allowed."""
+    if handles.obstacle_geometry is None:
+        return
+    plant = handles.plant
+    context = plant.GetMyContextFromRoot(root_context)
+    query = plant.get_geometry_query_input_port().Eval(context)
+    inspector = query.inspector()
+    obstacle = handles.obstacle_geometry
+    worst = None
+    for pair in query.ComputePointPairPenetration():
+        if obstacle not in (pair.id_A, pair.id_B):
+            continue
+        if worst is None or pair.depth > worst.depth:
+            worst = pair
+    if worst is not None and worst.depth > 0:
+        other = worst.id_B if worst.id_A == obstacle else worst.id_A
+        body = plant.GetBodyFromFrameId(inspector.GetFrameId(other))
+        name = body.name() if body is not None else inspector.GetName(other)
+        raise ValueError(
+            f"{where}.obstacle: overlaps the robot at the initial configuration "
+            f"(body {name}, penetration {worst.depth:.4g} m); move the obstacle or q0"
+        )
 
 
 def make_nominal_plant(config: PlantConfig) -> MultibodyPlant:
@@ -307,7 +347,7 @@ def make_nominal_plant(config: PlantConfig) -> MultibodyPlant:
     config.validate(where="nominal_plant")
     nominal = dataclasses.replace(config, obstacle=None)
     plant = MultibodyPlant(time_step=0.0)
-    instance = _load_robot(plant, nominal)
+    instance = _load_robot(plant, nominal, where="nominal_plant")
     plant.Finalize()
     _remove_effort_limits(plant, instance)
     return plant

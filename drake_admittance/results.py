@@ -9,8 +9,11 @@ Contract (N log samples, n joints)::
                     when the run has them: xi [N, n] N·m (compensator),
                     weights_norm [N, 3] (‖Ŵ_D‖, ‖Ŵ_C‖, ‖Ŵ_G‖),
                     p_ee, p_ee_d [N, 3] m (end frame in world, from q and q_d)
-    metrics.json    see metrics.compute_metrics; "status" is "ok" or "failed"
-                    (then with "error", and log.npz may be missing)
+    metrics.json    see metrics.compute_metrics; "status" is "ok", or "failed",
+                    "timeout" or "interrupted" (then with "error",
+                    "simulated_time_reached", log.npz up to then, or missing
+                    if nothing was logged); "warnings": the violated
+                    stability conditions
     *.png           figures
 
 :class:`Results` holds the signals as attributes; it knows nothing about

@@ -11,10 +11,14 @@ mistyped ``--out`` cannot delete an unrelated directory.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
+import signal
+import sys
 import tempfile
+import threading
 import time
 import traceback
 import uuid
@@ -41,6 +45,11 @@ from drake_admittance.results import (
 )
 from drake_admittance.scenario import Comparison, Scenario, dump_scenario, validate_joints
 from drake_admittance.simulate import SimulationFailure, SimulationLog, simulate
+from drake_admittance.stability import stability_warnings
+
+WARNING_PREFIX = "drake-admittance: warning: "
+# Statuses of a results directory: a complete run, and three ways to end early.
+STATUSES = ("ok", "failed", "timeout", "interrupted")
 
 COMPARISON_FILE = "comparison.json"
 
@@ -61,8 +70,9 @@ class OutputDirError(ValueError):
 
 @dataclass
 class RunOutcome:
-    """What :func:`run_scenario` did: the results directory, "ok" or
-    "failed", the metrics written, and the error message on failure."""
+    """What :func:`run_scenario` did: the results directory, the status
+    ("ok", "failed", "timeout" or "interrupted", see :data:`STATUSES`), the
+    metrics written, and the reason when the run did not complete."""
 
     path: Path
     name: str
@@ -170,6 +180,30 @@ def _metrics(scenario: Scenario, name: str, signals, log: SimulationLog,
     return metrics
 
 
+@contextlib.contextmanager
+def _sigint_requests_stop():
+    """While active, a first SIGINT (Ctrl-C) only sets a flag, which the
+    yielded callable reports, so the simulation can stop at the end of its
+    step and keep its logs; a second SIGINT raises KeyboardInterrupt as
+    usual. Outside the main thread (signals cannot be handled there) the
+    callable is always false."""
+    flag = {"set": False}
+    if threading.current_thread() is not threading.main_thread():
+        yield lambda: False
+        return
+
+    def handler(signum, frame):
+        if flag["set"]:
+            raise KeyboardInterrupt
+        flag["set"] = True
+
+    previous = signal.signal(signal.SIGINT, handler)
+    try:
+        yield lambda: flag["set"]
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def build(scenario: Scenario) -> DiagramHandles:
     """Validates ``scenario`` and builds its diagram (ValueError naming the
     field on bad configuration)."""
@@ -186,13 +220,26 @@ def run_scenario(
     progress: Callable[[float], None] | None = None,
     figures: bool = True,
     handles: DiagramHandles | None = None,
+    wall_time_limit: float | None = None,
+    warn: Callable[[str], None] | None = None,
 ) -> RunOutcome:
     """Simulates ``scenario`` and writes its results directory ``out_dir``.
 
     Bad input raises before anything is written: ValueError naming the field
-    for the configuration, OutputDirError for the directory. A simulation
-    error does not raise: the directory is written with status "failed",
-    the error, and the signals logged up to the failure.
+    for the configuration, OutputDirError for the directory. A run that does
+    not complete does not raise: the directory is written with the signals
+    logged until it stopped and a status (``metrics.json``):
+
+    - "failed": a simulation error (non-finite state, integrator step below
+      its minimum, an exception of a system);
+    - "timeout": ``wall_time_limit`` seconds of wall-clock time elapsed;
+    - "interrupted": SIGINT (Ctrl-C) during the simulation (in the main
+      thread; a second Ctrl-C aborts without writing anything).
+
+    The stability conditions of the paper (:func:`stability_warnings`) are
+    checked first; each violation is passed to ``warn`` (default: one line
+    ``drake-admittance: warning: ...`` on stderr) and listed under
+    ``warnings`` in ``metrics.json``.
 
     ``handles`` may pass a diagram already built from ``scenario`` by
     :func:`build`.
@@ -202,24 +249,43 @@ def run_scenario(
     if not name:
         raise ValueError("name: must not be empty")
     start = time.perf_counter()
+    if wall_time_limit is not None and not wall_time_limit > 0:
+        raise ValueError(f"wall_time_limit: must be > 0, got {wall_time_limit}")
     if handles is None:
         handles = build(scenario)
     dump_scenario(scenario, name)  # fails before any work if it cannot round-trip
+    warnings = stability_warnings(scenario, robot_spec(scenario.plant.robot).joint_names)
+    for message in warnings:
+        if warn is not None:
+            warn(message)
+        else:
+            print(f"{WARNING_PREFIX}{message}", file=sys.stderr, flush=True)
     tmp = _make_temp_dir(out_dir)
     try:
         write_scenario(tmp, name, scenario)
-        error = ""
-        try:
-            log = simulate(handles, final_time=scenario.final_time,
-                           simulator_config=scenario.simulator, progress=progress)
-        except SimulationFailure as e:
-            log, error = e.log, str(e)
+        status, error = "ok", ""
+        with _sigint_requests_stop() as interrupted:
+            try:
+                log = simulate(handles, final_time=scenario.final_time,
+                               simulator_config=scenario.simulator, progress=progress,
+                               wall_time_limit=wall_time_limit, stop_requested=interrupted)
+            except SimulationFailure as e:
+                log, status, error = e.log, "failed", str(e)
+        if status == "ok" and log.stop_reason:
+            status = log.stop_reason
+            error = (f"wall-clock limit of {wall_time_limit:g} s reached"
+                     if status == "timeout" else "interrupted (SIGINT)")
+            error = f"at t = {log.final_time:.6g} s: {error}"
         signals = postprocess(handles, log)
-        if not error:
+        if status == "ok":
             error = _non_finite(signals)
-        if error:
+            status = "failed" if error else "ok"
+        if status != "ok":
             metrics = {
-                "status": "failed", "scenario_name": name, "error": error,
+                "status": status, "scenario_name": name, "error": error,
+                "simulated_time_reached": log.final_time,
+                "final_time": scenario.final_time,
+                "warnings": warnings,
                 "run": run_statistics(
                     wall_time=log.wall_time,
                     simulated_time=log.final_time - scenario.simulator.start_time,
@@ -234,9 +300,10 @@ def run_scenario(
                 pass  # nothing usable was logged
             write_metrics(tmp, metrics)
             _replace_dir(tmp, out_dir)
-            return RunOutcome(out_dir, name, "failed", metrics, error)
+            return RunOutcome(out_dir, name, status, metrics, error)
         write_log(tmp, signals, scenario.num_joints)
         metrics = _metrics(scenario, name, signals, log, time.perf_counter() - start)
+        metrics["warnings"] = warnings
         write_metrics(tmp, metrics)
         if figures:
             from drake_admittance.plotting import save_figures
@@ -272,11 +339,12 @@ class CompareOutcome:
 def _run_variant(args: tuple) -> tuple[str, str, dict, str]:
     """Worker: reloads the scenario from its YAML dump (so the worker runs
     exactly what the parent resolved) and runs it."""
-    text, name, out_dir, progress_every = args
+    text, name, out_dir, progress_every, wall_time_limit = args
     scenario = _scenario_from_text(text, name)
     progress = _line_progress(name, scenario.final_time, progress_every) if progress_every else None
     try:
-        outcome = run_scenario(scenario, out_dir, name=name, progress=progress)
+        outcome = run_scenario(scenario, out_dir, name=name, progress=progress,
+                               wall_time_limit=wall_time_limit)
     except Exception:
         return name, "failed", {}, traceback.format_exc(limit=3)
     return name, outcome.status, outcome.metrics, outcome.error
@@ -314,6 +382,7 @@ def run_comparison(
     jobs: int | None = None,
     progress: bool = False,
     figures: bool = True,
+    wall_time_limit: float | None = None,
 ) -> CompareOutcome:
     """Runs each (name, scenario) in its own process, up to ``jobs`` at a
     time (default: the number of CPUs), into ``out_dir/<name>``, then writes
@@ -321,6 +390,7 @@ def run_comparison(
 
     Every scenario is validated and built once in this process first, so bad
     input raises (ValueError naming the field) before any simulation.
+    ``wall_time_limit`` applies to each scenario (see :func:`run_scenario`).
     """
     out_dir = Path(out_dir)
     check_output_dir(out_dir, overwrite, is_previous=is_comparison_dir)
@@ -342,10 +412,12 @@ def run_comparison(
         jobs = os.cpu_count() or 1
     if jobs < 1:
         raise ValueError(f"jobs: must be >= 1, got {jobs}")
+    if wall_time_limit is not None and not wall_time_limit > 0:
+        raise ValueError(f"wall_time_limit: must be > 0, got {wall_time_limit}")
     jobs = min(jobs, len(names))
     tmp = _make_temp_dir(out_dir)
     try:
-        work = [(text, name, str(tmp / name), 0.1 if progress else 0.0)
+        work = [(text, name, str(tmp / name), 0.1 if progress else 0.0, wall_time_limit)
                 for text, name in zip(texts, names, strict=True)]
         if jobs == 1:
             results = [_run_variant(w) for w in work]

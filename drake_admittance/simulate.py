@@ -23,6 +23,9 @@ class SimulationLog:
     final_time: float
     # Wall-clock time of Initialize() + AdvanceTo() [s].
     wall_time: float = float("nan")
+    # Why the run ended before final_time without an error: "" (it did not),
+    # "timeout" (the wall-clock limit) or "interrupted" (a stop request).
+    stop_reason: str = ""
 
     @property
     def real_time_factor(self) -> float:
@@ -77,29 +80,56 @@ def simulate(
     final_time: float,
     simulator_config: SimulatorConfig | None = None,
     progress: Callable[[float], None] | None = None,
+    wall_time_limit: float | None = None,
+    stop_requested: Callable[[], bool] | None = None,
 ) -> SimulationLog:
     """Simulates ``handles.diagram`` from its initial state to ``final_time``.
 
     ``progress``, if given, is called with the simulated time [s] after
     every integrator step (through the simulator's monitor); it should be
-    cheap. An error during the simulation (e.g. the integrator's step size
-    falling below its minimum) raises :class:`SimulationFailure`, a
-    RuntimeError that carries the signals logged until then.
+    cheap.
+
+    The monitor also ends the run early:
+
+    - a non-finite continuous state (NaN/Inf) fails the run;
+    - past ``wall_time_limit`` seconds of wall-clock time the run stops with
+      ``stop_reason`` "timeout";
+    - when ``stop_requested()`` returns true (e.g. after Ctrl-C) the run
+      stops with ``stop_reason`` "interrupted".
+
+    An error during the simulation (a non-finite state, the integrator's
+    step size falling below its minimum, any exception of a system) raises
+    :class:`SimulationFailure`, a RuntimeError that carries the signals
+    logged until then.
     """
     if not np.isfinite(final_time):
         raise ValueError(f"final_time: must be finite, got {final_time}")
+    if wall_time_limit is not None and not wall_time_limit > 0:
+        raise ValueError(f"wall_time_limit: must be > 0, got {wall_time_limit}")
     simulator = Simulator(handles.diagram)
     ApplySimulatorConfig(simulator_config or default_simulator_config(), simulator)
     context = simulator.get_mutable_context()
     handles.initialize(context)
-    if progress is not None:
-
-        def monitor(root_context):
-            progress(root_context.get_time())
-            return EventStatus.Succeeded()
-
-        simulator.set_monitor(monitor)
     start = time.perf_counter()
+    deadline = start + wall_time_limit if wall_time_limit is not None else None
+    stop = {"reason": ""}
+
+    def monitor(root_context):
+        x = root_context.get_continuous_state_vector().CopyToVector()
+        if not np.all(np.isfinite(x)):
+            return EventStatus.Failed(None, "non-finite (NaN or Inf) continuous state")
+        if progress is not None:
+            progress(root_context.get_time())
+        if deadline is not None and time.perf_counter() > deadline:
+            stop["reason"] = "timeout"
+            return EventStatus.ReachedTermination(
+                None, f"wall-clock limit of {wall_time_limit:g} s reached")
+        if stop_requested is not None and stop_requested():
+            stop["reason"] = "interrupted"
+            return EventStatus.ReachedTermination(None, "interrupted")
+        return EventStatus.Succeeded()
+
+    simulator.set_monitor(monitor)
     error = None
     try:
         simulator.Initialize()
@@ -114,6 +144,7 @@ def simulate(
         num_derivative_evaluations=integrator.get_num_derivative_evaluations(),
         final_time=context.get_time(),
         wall_time=wall_time,
+        stop_reason=stop["reason"],
     )
     if error is not None:
         raise SimulationFailure(

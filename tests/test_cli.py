@@ -71,7 +71,9 @@ def test_run_every_shipped_scenario(tmp_path, file, name):
     proc = cli("run", file, "--scenario-name", name, "--scenario-text", SHORT, "--out", out)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == str(out)
-    assert proc.stderr == ""  # not a terminal: no progress
+    # Not a terminal: no progress; only stability warnings (if any).
+    warnings = proc.stderr.splitlines()
+    assert all(line.startswith("drake-admittance: warning: stability: ") for line in warnings)
     results = check_results_dir(out, name)
     assert results.t[-1] == pytest.approx(0.3)
 
@@ -207,7 +209,8 @@ def test_bad_input_is_one_line_exit_2_in_a_subprocess(tmp_path):
     (["plot", "/nonexistent/dir"], "/nonexistent/dir: not a directory"),
     (["run", "--bogus"], "unrecognized arguments: --bogus"),
 ])
-def test_bad_input_messages(args, expected, capsys):
+def test_bad_input_messages(args, expected, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # no results/ of an earlier run in the way
     assert main(args) == 2
     captured = capsys.readouterr()
     assert expected in one_line_error(captured.err)
