@@ -137,18 +137,26 @@ def plot_ee_tracking(results) -> Figure:
     return _finish(fig, axes)
 
 
-def plot_tracking_error(results, joints=None) -> Figure:
-    """q_r − q of each run."""
+def _overlay(results, joints, title: str, values, label: str, unit: str,
+             zero_line: bool = False) -> Figure:
+    """One axis per joint with ``values(r, j)`` of every run overlaid."""
     items = _as_list(results)
     joints = _joints(items, joints)
-    fig, axes = _grid(len(joints), "Tracking error q_r − q")
+    fig, axes = _grid(len(joints), title)
     for row, j in enumerate(joints):
         ax = axes[row, 0]
         for i, r in enumerate(items):
-            ax.plot(r.t, r.q_r[:, j] - r.q[:, j], **_style(i), label=_label(items, r, "e_q"))
-        ax.axhline(0.0, color="k", linewidth=0.5)
-        ax.set_ylabel(f"{items[0].joint_names[j]} [rad]")
+            ax.plot(r.t, values(r, j), **_style(i), label=_label(items, r, label))
+        if zero_line:
+            ax.axhline(0.0, color="k", linewidth=0.5)
+        ax.set_ylabel(f"{items[0].joint_names[j]} [{unit}]")
     return _finish(fig, axes)
+
+
+def plot_tracking_error(results, joints=None) -> Figure:
+    """q_r − q of each run."""
+    return _overlay(results, joints, "Tracking error q_r − q",
+                    lambda r, j: r.q_r[:, j] - r.q[:, j], "e_q", "rad", zero_line=True)
 
 
 def plot_control_input(results, joints=None) -> Figure:
@@ -210,15 +218,8 @@ def plot_observer(results, joints=None) -> Figure:
 
 def plot_contact_torque(results, joints=None) -> Figure:
     """The external (contact + applied) joint torque τ_ext of each run."""
-    items = _as_list(results)
-    joints = _joints(items, joints)
-    fig, axes = _grid(len(joints), "Interaction torque τ_ext")
-    for row, j in enumerate(joints):
-        ax = axes[row, 0]
-        for i, r in enumerate(items):
-            ax.plot(r.t, r.tau_ext[:, j], **_style(i), label=_label(items, r, "τ_ext"))
-        ax.set_ylabel(f"{items[0].joint_names[j]} [N·m]")
-    return _finish(fig, axes)
+    return _overlay(results, joints, "Interaction torque τ_ext",
+                    lambda r, j: r.tau_ext[:, j], "τ_ext", "N·m")
 
 
 FIGURES: dict[str, Callable[..., Figure]] = {

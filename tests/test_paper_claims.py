@@ -22,6 +22,10 @@ def run(file: str, name: str | None = None, override: str = ""):
     return scenario, postprocess(handles, log)
 
 
+def run_variants(file: str, names, override: str) -> dict:
+    return {name: run(file, name, override)[1] for name in names}
+
+
 def rms(x):
     return np.sqrt(np.mean(np.square(x), axis=0))
 
@@ -41,11 +45,11 @@ def test_iv_a_end_effector_error_within_paper_ranges():
 
 @pytest.fixture(scope="module")
 def baxter_saturation_runs():
-    override = "{final_time: 1.5, transient: 0.0}"
-    return {
-        name: run("baxter_saturation", name, override)[1]
-        for name in ("baxter_saturation_paper", "baxter_saturation_uncompensated")
-    }
+    return run_variants(
+        "baxter_saturation",
+        ("baxter_saturation_paper", "baxter_saturation_uncompensated"),
+        "{final_time: 1.5, transient: 0.0}",
+    )
 
 
 def test_iv_b_limits_bind_and_compensator_stays_on_its_ball(baxter_saturation_runs):
@@ -101,12 +105,12 @@ def test_iv_c_reference_yields_and_returns_and_observer_tracks():
 
 @pytest.fixture(scope="module")
 def planar_saturation_runs():
-    override = "{final_time: 4.0, transient: 0.0}"
-    return {
-        name: run("planar_saturation_comparison", name, override)[1]
-        for name in ("planar_no_saturation", "planar_saturation_uncompensated",
-                     "planar_saturation_compensated")
-    }
+    return run_variants(
+        "planar_saturation_comparison",
+        ("planar_no_saturation", "planar_saturation_uncompensated",
+         "planar_saturation_compensated"),
+        "{final_time: 4.0, transient: 0.0}",
+    )
 
 
 def test_iv_d1_saturation_degrades_and_compensation_barely_acts(planar_saturation_runs):
@@ -122,12 +126,12 @@ def test_iv_d1_saturation_degrades_and_compensation_barely_acts(planar_saturatio
 
 @pytest.fixture(scope="module")
 def planar_collision_runs():
-    override = "{final_time: 7.0, transient: 0.0}"
-    return {
-        name: run("planar_collision_comparison", name, override)[1]
-        for name in ("planar_collision_admittance", "planar_collision_impedance",
-                     "planar_collision_admittance_no_feedforward")
-    }
+    return run_variants(
+        "planar_collision_comparison",
+        ("planar_collision_admittance", "planar_collision_impedance",
+         "planar_collision_admittance_no_feedforward"),
+        "{final_time: 7.0, transient: 0.0}",
+    )
 
 
 def test_iv_d2_contact_torque_by_method(planar_collision_runs):
@@ -146,10 +150,8 @@ def test_iv_d2_contact_torque_by_method(planar_collision_runs):
 
 
 def test_baxter_wall_admittance_presses_less_than_tracking():
-    override = "{final_time: 5.0, transient: 0.0}"
-    peaks = {}
-    for name in ("baxter_wall_admittance", "baxter_wall_tracking"):
-        _, s = run("baxter_wall_contact", name, override)
-        peaks[name] = np.linalg.norm(s["tau_ext"], axis=1).max()
+    runs = run_variants("baxter_wall_contact", ("baxter_wall_admittance", "baxter_wall_tracking"),
+                        "{final_time: 5.0, transient: 0.0}")
+    peaks = {k: np.linalg.norm(s["tau_ext"], axis=1).max() for k, s in runs.items()}
     assert peaks["baxter_wall_tracking"] > 5.0
     assert peaks["baxter_wall_admittance"] < 0.5 * peaks["baxter_wall_tracking"]

@@ -98,19 +98,25 @@ def test_gravity_torque_on_s1_at_paper_q0():
     assert 15.0 < abs(G[1]) < 35.0
 
 
+def simulator_at_q0(config: PlantConfig, accuracy: float):
+    """A Simulator of the unactuated plant started at the paper's q0."""
+    diagram, handles = build(config)
+    simulator = Simulator(diagram)
+    simulator.get_mutable_integrator().set_target_accuracy(accuracy)
+    context = simulator.get_mutable_context()
+    plant_context = handles.plant.GetMyMutableContextFromRoot(context)
+    handles.plant.SetPositions(plant_context, np.array(BAXTER.q0))
+    return diagram, handles, simulator, context, plant_context
+
+
 def energy(plant, plant_context):
     return plant.CalcKineticEnergy(plant_context) + plant.CalcPotentialEnergy(plant_context)
 
 
 def test_unactuated_arm_falls_and_loses_energy():
-    diagram, handles = build(PlantConfig())
+    _, handles, simulator, _, plant_context = simulator_at_q0(PlantConfig(), 1e-7)
     plant = handles.plant
-    simulator = Simulator(diagram)
-    simulator.get_mutable_integrator().set_target_accuracy(1e-7)
-    context = simulator.get_mutable_context()
-    plant_context = plant.GetMyMutableContextFromRoot(context)
     q0 = np.array(BAXTER.q0)
-    plant.SetPositions(plant_context, q0)
     energies = [energy(plant, plant_context)]
     dissipated = 0.0
     t_prev = 0.0
@@ -141,13 +147,9 @@ def hand_over_box_config():
 
 
 def test_contact_force_sign_body_and_generalized_force():
-    diagram, handles = build(hand_over_box_config())
+    diagram, handles, simulator, context, plant_context = simulator_at_q0(
+        hand_over_box_config(), 1e-6)
     plant = handles.plant
-    simulator = Simulator(diagram)
-    simulator.get_mutable_integrator().set_target_accuracy(1e-6)
-    context = simulator.get_mutable_context()
-    plant_context = plant.GetMyMutableContextFromRoot(context)
-    plant.SetPositions(plant_context, np.array(BAXTER.q0))
     # The hand lands on the box after about 0.08 s and rests on it at 0.2 s.
     simulator.AdvanceTo(0.2)
     results = plant.get_contact_results_output_port().Eval(plant_context)
