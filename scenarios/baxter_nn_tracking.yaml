@@ -13,9 +13,9 @@
 #   phi = 0.5 rad/s (the literal sgn makes the error-controlled integrator
 #   chatter). phi is not in the paper. Wrist w2 has an inertia of only
 #   9e-4 kg*m^2, so the layer's slope K_s / phi is a stiff mode: with the
-#   controller's default phi = 0.05 (slope 40 N*m*s/rad, ~4.5e4 1/s on w2)
-#   runge_kutta3 ran at 0.1x real time, and sampled at Baxter's 1 kHz
-#   (control_period: 0.001) the loop diverged. phi = 0.5 runs at ~0.6x.
+#   phi = 0.05 (slope 40 N*m*s/rad, ~4.5e4 1/s on w2) runge_kutta3 ran at
+#   0.1x real time, and sampled at Baxter's 1 kHz (control_period: 0.001)
+#   the loop chattered (w2 at 46 rad/s) and crawled. phi = 0.5 runs at ~0.6x.
 # - No saturation; the limits below are Baxter's effort limits, used only to
 #   report how often the command would exceed them.
 # - No admittance model; the momentum observer runs (K_p = 3.2) and its
