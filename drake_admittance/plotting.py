@@ -138,8 +138,9 @@ def plot_ee_tracking(results) -> Figure:
 
 
 def _overlay(results, joints, title: str, values, label: str, unit: str,
-             zero_line: bool = False) -> Figure:
-    """One axis per joint with ``values(r, j)`` of every run overlaid."""
+             zero_line: bool = False, decorate=None) -> Figure:
+    """One axis per joint with ``values(r, j)`` of every run overlaid;
+    ``decorate(ax, items, j)``, if given, adds to each axis."""
     items = _as_list(results)
     joints = _joints(items, joints)
     fig, axes = _grid(len(joints), title)
@@ -149,6 +150,8 @@ def _overlay(results, joints, title: str, values, label: str, unit: str,
             ax.plot(r.t, values(r, j), **_style(i), label=_label(items, r, label))
         if zero_line:
             ax.axhline(0.0, color="k", linewidth=0.5)
+        if decorate is not None:
+            decorate(ax, items, j)
         ax.set_ylabel(f"{items[0].joint_names[j]} [{unit}]")
     return _finish(fig, axes)
 
@@ -159,22 +162,19 @@ def plot_tracking_error(results, joints=None) -> Figure:
                     lambda r, j: r.q_r[:, j] - r.q[:, j], "e_q", "rad", zero_line=True)
 
 
+def _actuator_limits(ax, items, j) -> None:
+    applied = any(r.scenario.saturation.enabled for r in items)
+    lower, upper = items[0].scenario.saturation.limits(items[0].n)
+    for bound in (lower[j], upper[j]):
+        ax.axhline(bound, color="k", linestyle="--", linewidth=0.8,
+                   label="actuator limits" if applied else "actuator limits (not applied)")
+
+
 def plot_control_input(results, joints=None) -> Figure:
     """Commanded τ of each run against the configured actuator limits."""
-    items = _as_list(results)
-    joints = _joints(items, joints)
-    fig, axes = _grid(len(joints), "Control input (commanded) and actuator limits")
-    for row, j in enumerate(joints):
-        ax = axes[row, 0]
-        for i, r in enumerate(items):
-            ax.plot(r.t, r.tau_cmd[:, j], **_style(i), label=_label(items, r, "τ_cmd"))
-        applied = any(r.scenario.saturation.enabled for r in items)
-        lower, upper = items[0].scenario.saturation.limits(items[0].n)
-        for bound in (lower[j], upper[j]):
-            ax.axhline(bound, color="k", linestyle="--", linewidth=0.8,
-                       label="actuator limits" if applied else "actuator limits (not applied)")
-        ax.set_ylabel(f"{items[0].joint_names[j]} [N·m]")
-    return _finish(fig, axes)
+    return _overlay(results, joints, "Control input (commanded) and actuator limits",
+                    lambda r, j: r.tau_cmd[:, j], "τ_cmd", "N·m",
+                    decorate=_actuator_limits)
 
 
 def plot_reference(results, joints=None) -> Figure:
