@@ -8,7 +8,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
-from pydrake.systems.framework import EventStatus
 
 from drake_admittance.diagram import DiagramHandles
 
@@ -40,6 +39,11 @@ class SimulationFailure(RuntimeError):
     def __init__(self, message: str, log: SimulationLog):
         super().__init__(message)
         self.log = log
+
+
+# Wall-clock time one chunk of simulation aims at [s]: the resolution of the
+# progress reports, the wall-clock limit and stop requests.
+CHUNK_WALL_TIME = 0.05
 
 
 def default_simulator_config() -> SimulatorConfig:
@@ -85,17 +89,19 @@ def simulate(
 ) -> SimulationLog:
     """Simulates ``handles.diagram`` from its initial state to ``final_time``.
 
-    ``progress``, if given, is called with the simulated time [s] after
-    every integrator step (through the simulator's monitor); it should be
-    cheap.
+    The simulator advances in chunks of simulated time sized to take about
+    :data:`CHUNK_WALL_TIME` of wall-clock time each (there is no per-step
+    Python monitor: a chunk is one C++ ``AdvanceTo``). Between chunks:
 
-    The monitor also ends the run early:
-
+    - ``progress``, if given, is called with the simulated time [s];
     - a non-finite continuous state (NaN/Inf) fails the run;
     - past ``wall_time_limit`` seconds of wall-clock time the run stops with
       ``stop_reason`` "timeout";
     - when ``stop_requested()`` returns true (e.g. after Ctrl-C) the run
       stops with ``stop_reason`` "interrupted".
+
+    Chunks end at multiples of the log period, where the loggers' publish
+    events end an integrator step anyway, so the chunking changes no step.
 
     An error during the simulation (a non-finite state, the integrator's
     step size falling below its minimum, any exception of a system) raises
@@ -112,28 +118,34 @@ def simulate(
     handles.initialize(context)
     start = time.perf_counter()
     deadline = start + wall_time_limit if wall_time_limit is not None else None
-    stop = {"reason": ""}
-
-    def monitor(root_context):
-        x = root_context.get_continuous_state_vector().CopyToVector()
-        if not np.all(np.isfinite(x)):
-            return EventStatus.Failed(None, "non-finite (NaN or Inf) continuous state")
-        if progress is not None:
-            progress(root_context.get_time())
-        if deadline is not None and time.perf_counter() > deadline:
-            stop["reason"] = "timeout"
-            return EventStatus.ReachedTermination(
-                None, f"wall-clock limit of {wall_time_limit:g} s reached")
-        if stop_requested is not None and stop_requested():
-            stop["reason"] = "interrupted"
-            return EventStatus.ReachedTermination(None, "interrupted")
-        return EventStatus.Succeeded()
-
-    simulator.set_monitor(monitor)
-    error = None
+    stop_reason = ""
+    error: BaseException | None = None
     try:
         simulator.Initialize()
-        simulator.AdvanceTo(final_time)
+        # Chunks end at multiples of the log period, where the loggers'
+        # publish events end an integrator step anyway: the steps, and so the
+        # results, do not depend on how the chunks fall.
+        period = handles.config.log_period
+        last = int(np.ceil(final_time / period))
+        k, per_chunk = 0, 1
+        while k < last:
+            w0 = time.perf_counter()
+            k = min(k + per_chunk, last)
+            simulator.AdvanceTo(min(k * period, final_time))
+            now = time.perf_counter()
+            # The next chunk aims at CHUNK_WALL_TIME, at most twice as long.
+            per_chunk = max(1, min(int(per_chunk * CHUNK_WALL_TIME / max(now - w0, 1e-9)),
+                                   2 * per_chunk))
+            if not np.all(np.isfinite(context.get_continuous_state_vector().CopyToVector())):
+                raise RuntimeError("non-finite (NaN or Inf) continuous state")
+            if progress is not None:
+                progress(context.get_time())
+            if deadline is not None and now > deadline:
+                stop_reason = "timeout"
+                break
+            if stop_requested is not None and stop_requested():
+                stop_reason = "interrupted"
+                break
     except Exception as e:  # Drake's errors arrive as RuntimeError, a system's as anything
         error = e
     wall_time = time.perf_counter() - start
@@ -144,7 +156,7 @@ def simulate(
         num_derivative_evaluations=integrator.get_num_derivative_evaluations(),
         final_time=context.get_time(),
         wall_time=wall_time,
-        stop_reason=stop["reason"],
+        stop_reason=stop_reason,
     )
     if error is not None:
         raise SimulationFailure(

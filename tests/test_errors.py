@@ -186,13 +186,42 @@ def test_diverging_run_stops_early_with_partial_logs(tmp_path):
     assert "drake-admittance: simulation failed: " in err and "Traceback" not in err
     metrics = metrics_of(out)
     assert metrics["status"] == "failed"
-    assert "non-finite" in metrics["error"]
+    # Drake's own check of the actuation input or the simulation's check of
+    # the state between chunks, whichever sees the NaN first.
+    assert "non-finite" in metrics["error"] or "NaN" in metrics["error"]
     assert 0 < metrics["simulated_time_reached"] < 2.0
     with np.load(out / "log.npz") as log:
         assert 0 < log["t"][-1] < 2.0
         assert log["t"][-1] <= metrics["simulated_time_reached"]
     assert not load_results(out).ok
     assert sorted(p.name for p in tmp_path.iterdir()) == ["diverge"]
+
+
+def test_non_finite_state_that_reaches_no_port_fails_the_run():
+    """A state that turns NaN without reaching the plant's input (a custom
+    compensator whose ξ output stays zero) is caught between chunks."""
+    from pydrake.systems.framework import LeafSystem
+
+    from drake_admittance.diagram import DiagramConfig, build_diagram
+    from drake_admittance.plant import PlantConfig
+    from drake_admittance.simulate import SimulationFailure, simulate
+
+    class BlowsUp(LeafSystem):
+        def __init__(self):
+            super().__init__()
+            self.DeclareVectorInputPort("e_v", 2)
+            self.DeclareContinuousState(1)
+            self.DeclareVectorOutputPort("xi", 2, lambda c, o: o.SetFromVector(np.zeros(2)))
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            t = context.get_time()
+            derivatives.get_mutable_vector().SetAtIndex(0, np.nan if t > 0.02 else 0.0)
+
+    handles = build_diagram(DiagramConfig(plant=PlantConfig(robot="planar")),
+                            custom={"compensator": BlowsUp()})
+    with pytest.raises(SimulationFailure, match="non-finite") as failure:
+        simulate(handles, final_time=1.0)
+    assert 0.02 < failure.value.log.final_time < 1.0
 
 
 def test_wall_time_limit_ends_the_run_with_status_timeout(tmp_path):
