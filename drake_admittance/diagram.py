@@ -124,7 +124,8 @@ class DiagramConfig:
     # Sampled-data controller [s] (Baxter's torque loop runs at 1 kHz:
     # 0.001). Every period the controller samples the plant state and
     # computes its command, held until the next sample; the momentum
-    # observer holds its model terms likewise (see ControllerBase). A custom
+    # observer holds its model terms and its estimate likewise (see
+    # ControllerBase and MomentumObserver). A custom
     # controller that is not a ControllerBase gets a zero-order hold on its
     # τ. Zero: the controller acts in continuous time. The networks' weights
     # and every other controller state stay continuous states either way.

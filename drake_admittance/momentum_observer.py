@@ -62,14 +62,19 @@ class MomentumObserver(LeafSystem):
     State: ``p_hat`` [n, N·m·s].
 
     Sampled-data mode (``sample_period`` h > 0, as the robot's 1 kHz loop):
-    the integrand of eq. (23) is evaluated with the sample x_k = x(t_k),
-    held until t_{k+1}::
+    the observer runs in the loop. At every t_k it samples x_k = x(t_k),
+    evaluates the model terms there and publishes the residual, all held
+    until t_{k+1}::
 
         dp̂/dt = τ_a(t) + g(x_k) + K_p (p(x_k) − p̂),   g = Cᵀq̇ − G − τ_fric,
+        τ̂_ext = r_k = K_p (p(x_k) − p̂(t_k)),
 
-    (discrete state [p(x_k), g(x_k)], 2n), which spares three mass matrices
-    and a bias term per derivative evaluation. The output τ̂_ext =
-    K_p (p(x) − p̂) stays exact at every instant.
+    (discrete state [p(x_k), g(x_k), r_k], 3n). Per period that is one
+    set of mass matrices, bias and gravity terms instead of several per
+    derivative evaluation. Drake evaluates every sampling event at t_k from
+    the state before the events, so a controller sampling at t_k reads
+    r_{k−1}: the feed-forward is one period (1 ms) late, against the
+    observer's own time constant 1/K_p (0.31 s on the Baxter).
     """
 
     def __init__(self, model: NominalModel, config: MomentumObserverConfig,
@@ -91,11 +96,12 @@ class MomentumObserver(LeafSystem):
         require_nonnegative([sample_period], "control_period")
         self._sample_period = float(sample_period)
         if self._sample_period > 0:
-            self._g_index = self.DeclareDiscreteState(2 * n)
+            self._g_index = self.DeclareDiscreteState(3 * n)
             self.DeclarePeriodicDiscreteUpdateEvent(
                 self._sample_period, 0.0,
                 lambda context, state: state.get_mutable_vector(self._g_index).SetFromVector(
-                    self._sample(self._x.Eval(context))
+                    self._sample(self._x.Eval(context),
+                                 context.get_continuous_state_vector().CopyToVector())
                 ),
             )
         # r = K_p (p − p̂), needed by the output and the derivatives.
@@ -110,14 +116,14 @@ class MomentumObserver(LeafSystem):
                 self.xc_ticket(),
             },
         )
+        if self._sample_period > 0:
+            estimate_prerequisites = {self.discrete_state_ticket(self._g_index)}
+        else:
+            estimate_prerequisites = {self.input_port_ticket(self._x.get_index()),
+                                      self.xc_ticket()}
         self.DeclareVectorOutputPort(
-            "tau_ext_hat",
-            n,
-            self._calc_estimate,
-            prerequisites_of_calc={
-                self.input_port_ticket(self._x.get_index()),
-                self.xc_ticket(),
-            },
+            "tau_ext_hat", n, self._calc_estimate,
+            prerequisites_of_calc=estimate_prerequisites,
         )
 
     @property
@@ -143,17 +149,20 @@ class MomentumObserver(LeafSystem):
         m = self._model
         return m.coriolis_transpose(q, v) - m.gravity(q) - self.friction(v)
 
-    def _sample(self, x: np.ndarray) -> np.ndarray:
+    def _sample(self, x: np.ndarray, p_hat: np.ndarray) -> np.ndarray:
+        """[p(x_k), g(x_k), r_k] of the sampled mode."""
         x = np.asarray(x, dtype=float)
-        return np.concatenate([self.momentum(x), self.model_terms(x)])
+        p = self.momentum(x)
+        return np.concatenate([p, self.model_terms(x), self._K_p * (p - p_hat)])
 
     def SetInitialMomentum(self, context, x0: np.ndarray) -> None:
         """Sets p̂ = p(x0) in this system's ``context`` (and, when sampled,
-        the held model terms g_k = g(x0))."""
+        the held terms of the sample at x0: p(x0), g(x0) and r = 0)."""
         x0 = np.asarray(x0, dtype=float)
-        context.SetContinuousState(self.momentum(x0))
+        p0 = self.momentum(x0)
+        context.SetContinuousState(p0)
         if self._sample_period > 0:
-            context.SetDiscreteState(self._g_index, self._sample(x0))
+            context.SetDiscreteState(self._g_index, self._sample(x0, p0))
 
     def _residual(self, context) -> np.ndarray:
         return self._residual_cache.Eval(context)
@@ -164,14 +173,17 @@ class MomentumObserver(LeafSystem):
         return self._K_p * (self.momentum(x) - p_hat)
 
     def _calc_estimate(self, context, output) -> None:
-        output.SetFromVector(self._residual(context))
+        if self._sample_period > 0:
+            output.SetFromVector(context.get_discrete_state(self._g_index).value()[2 * self._n:])
+        else:
+            output.SetFromVector(self._residual(context))
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
         if self._sample_period > 0:
             n = self._n
             sample = context.get_discrete_state(self._g_index).value()
             p_hat = context.get_continuous_state_vector().CopyToVector()
-            p_hat_dot = (self._tau.Eval(context) + sample[n:]
+            p_hat_dot = (self._tau.Eval(context) + sample[n:2 * n]
                          + self._K_p * (sample[:n] - p_hat))
         else:
             p_hat_dot = (self._tau.Eval(context) + self.model_terms(self._x.Eval(context))

@@ -89,27 +89,38 @@ def test_sampled_controller_holds_torque_and_update_law_forcing():
                                continuous.EvalTimeDerivatives(cc).CopyToVector(), atol=1e-14)
 
 
-def test_sampled_observer_holds_model_terms_not_output(baxter_model):
+def test_sampled_observer_holds_model_terms_and_residual(baxter_model):
     m = baxter_model
     n = m.n
     K_p = np.linspace(1.0, 4.0, n)
     obs = MomentumObserver(m, MomentumObserverConfig(K_p=K_p.tolist()), sample_period=H)
     context = obs.CreateDefaultContext()
     x_k = np.concatenate([RNG.uniform(-1, 1, n), RNG.uniform(-2, 2, n)])
-    x_now = x_k + RNG.normal(scale=0.05, size=2 * n)
     tau = RNG.uniform(-5, 5, n)
     obs.GetInputPort("x").FixValue(context, x_k)
     obs.GetInputPort("tau_applied").FixValue(context, tau)
     obs.SetInitialMomentum(context, x_k)
-    p_hat = obs.momentum(x_k) + RNG.normal(scale=0.1, size=n)
-    context.SetContinuousState(p_hat)
-    obs.GetInputPort("x").FixValue(context, x_now)
+    np.testing.assert_allclose(obs.GetOutputPort("tau_ext_hat").Eval(context), 0.0, atol=1e-14)
+    # The sample at t_k, with p̂(t_k) off the momentum.
+    p_hat_k = obs.momentum(x_k) + RNG.normal(scale=0.1, size=n)
+    context.SetContinuousState(p_hat_k)
+    apply_sample(obs, context)
     q, v = x_k[:n], x_k[n:]
+    p_k = m.mass_matrix(q) @ v
     g_k = m.coriolis_transpose(q, v) - m.gravity(q) - m.damping * v
-    expected = tau + g_k + K_p * (m.mass_matrix(q) @ v - p_hat)
-    np.testing.assert_allclose(obs.EvalTimeDerivatives(context).CopyToVector(), expected,
-                               atol=1e-9)
-    # The estimate uses the momentum now, not the held one.
+    r_k = K_p * (p_k - p_hat_k)
+    # Between samples: new x and p̂. The derivative integrates the held
+    # terms with the current p̂; the estimate stays r_k.
+    x_now = x_k + RNG.normal(scale=0.05, size=2 * n)
+    obs.GetInputPort("x").FixValue(context, x_now)
+    p_hat = p_hat_k + RNG.normal(scale=0.01, size=n)
+    context.SetContinuousState(p_hat)
+    np.testing.assert_allclose(obs.EvalTimeDerivatives(context).CopyToVector(),
+                               tau + g_k + K_p * (p_k - p_hat), atol=1e-9)
+    np.testing.assert_allclose(obs.GetOutputPort("tau_ext_hat").Eval(context), r_k,
+                               atol=1e-12)
+    # The next sample publishes the residual at the new state.
+    apply_sample(obs, context)
     p_now = m.mass_matrix(x_now[:n]) @ x_now[n:]
     np.testing.assert_allclose(obs.GetOutputPort("tau_ext_hat").Eval(context),
                                K_p * (p_now - p_hat), atol=1e-12)
