@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.controllers import InverseDynamics
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import Adder, ZeroOrderHold
 
 from drake_admittance.nominal_model import NominalModel
 from drake_admittance.validation import require_nonnegative
 
 
-class GravityCompensation(LeafSystem):
+class GravityCompensation(Diagram):
     """Adds the nominal gravity torque to the (saturated) user command.
 
     Baxter in torque mode adds g(q) from its own model to the user's command
@@ -26,45 +28,42 @@ class GravityCompensation(LeafSystem):
     feedthrough from both.
 
     With ``sample_period`` h > 0 the robot evaluates G_nom at the samples
-    q_k = q(t_k) of its 1 kHz loop and holds it until t_{k+1} (discrete
-    state ``G_k`` [n]); the output then depends on ``tau`` and the sample.
+    q_k = q(t_k) of its 1 kHz loop and holds it until t_{k+1}; the output
+    then depends on ``tau`` and the sample.
+
+    Built from Drake's C++ systems: ``InverseDynamics`` in gravity-
+    compensation mode on the nominal plant (G_nom(q), velocities ignored),
+    a ``ZeroOrderHold`` when sampled, and an ``Adder``.
     """
 
     def __init__(self, model: NominalModel, sample_period: float = 0.0):
         super().__init__()
         n = model.n
-        self._model = model
-        self._n = n
-        self._tau = self.DeclareVectorInputPort("tau", n)
-        self._x = self.DeclareVectorInputPort("x", 2 * n)
         require_nonnegative([sample_period], "control_period")
         self._sample_period = float(sample_period)
-        tau_ticket = self.input_port_ticket(self._tau.get_index())
+        builder = DiagramBuilder()
+        gravity = builder.AddNamedSystem("gravity", InverseDynamics(
+            model.plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation))
+        adder = builder.AddNamedSystem("add", Adder(2, n))
+        builder.ExportInput(adder.get_input_port(0), "tau")
+        builder.ExportInput(gravity.get_input_port_estimated_state(), "x")
+        g = gravity.get_output_port_generalized_force()
+        self._hold = None
         if self._sample_period > 0:
-            self._g_index = self.DeclareDiscreteState(n)
-            self.DeclarePeriodicDiscreteUpdateEvent(
-                self._sample_period, 0.0,
-                lambda context, state: state.get_mutable_vector(self._g_index).SetFromVector(
-                    self._gravity(context)
-                ),
-            )
-            prerequisites = {tau_ticket, self.discrete_state_ticket(self._g_index)}
-        else:
-            prerequisites = {tau_ticket, self.input_port_ticket(self._x.get_index())}
-        self.DeclareVectorOutputPort("tau_applied", n, self._calc,
-                                     prerequisites_of_calc=prerequisites)
-
-    def _gravity(self, context) -> np.ndarray:
-        return self._model.gravity(self._x.Eval(context)[: self._n])
+            self._hold = builder.AddNamedSystem("hold", ZeroOrderHold(self._sample_period, n))
+            builder.Connect(g, self._hold.get_input_port())
+            g = self._hold.get_output_port()
+        builder.Connect(g, adder.get_input_port(1))
+        builder.ExportOutput(adder.get_output_port(), "tau_applied")
+        builder.BuildInto(self)
+        self._gravity = gravity
 
     def InitializeSample(self, context) -> None:
-        """Sets G_k from this context's ``x`` (as the event at t = 0 does)."""
-        if self._sample_period > 0:
-            context.SetDiscreteState(self._g_index, self._gravity(context))
-
-    def _calc(self, context, output) -> None:
-        if self._sample_period > 0:
-            g = context.get_discrete_state(self._g_index).value()
-        else:
-            g = self._gravity(context)
-        output.SetFromVector(self._tau.Eval(context) + g)
+        """Sets the held G_k from this context's ``x`` (as the sample at
+        t = 0 does)."""
+        if self._hold is None:
+            return
+        g = self._gravity.get_output_port_generalized_force().Eval(
+            self.GetSubsystemContext(self._gravity, context))
+        self._hold.SetVectorState(
+            self.GetMutableSubsystemContext(self._hold, context), np.asarray(g))

@@ -141,6 +141,20 @@ def test_sampled_gravity_compensation_holds_gravity(baxter_model):
                                tau + m.gravity(q_k), atol=1e-12)
 
 
+def test_continuous_gravity_compensation_adds_gravity_now(baxter_model):
+    m = baxter_model
+    n = m.n
+    system = GravityCompensation(m)
+    context = system.CreateDefaultContext()
+    tau = RNG.uniform(-1, 1, n)
+    system.GetInputPort("tau").FixValue(context, tau)
+    for _ in range(3):
+        x = np.concatenate([RNG.uniform(-1, 1, n), RNG.uniform(-2, 2, n)])
+        system.GetInputPort("x").FixValue(context, x)
+        np.testing.assert_allclose(system.GetOutputPort("tau_applied").Eval(context),
+                                   tau + m.gravity(x[:n]), atol=1e-12)
+
+
 def planar_tracking(period: float, final_time: float = 2.0) -> dict:
     config = DiagramConfig(
         plant=PlantConfig(robot="planar"),
