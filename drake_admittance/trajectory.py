@@ -5,7 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import Adder, ConstantVectorSource, Sine
 
 from drake_admittance.validation import per_joint
 
@@ -27,7 +28,7 @@ class TrajectoryConfig:
     terms: list[SinusoidTerm] = field(default_factory=list)
 
 
-class SinusoidTrajectory(LeafSystem):
+class SinusoidTrajectory(Diagram):
     """Analytic desired trajectory and its exact first two derivatives.
 
     For each joint i::
@@ -42,6 +43,11 @@ class SinusoidTrajectory(LeafSystem):
 
     Outputs (n joints), depending on time only: ``q_d`` [n, rad], ``v_d``
     [n, rad/s], ``a_d`` [n, rad/s²].
+
+    Built from Drake's C++ systems: one ``Sine`` per term (its three
+    outputs are the sinusoid and its two derivatives), ``Adder`` blocks and
+    a ``ConstantVectorSource`` for the offset. :meth:`value` evaluates the
+    same formulas in Python.
     """
 
     def __init__(self, n: int, config: TrajectoryConfig, where: str = "trajectory"):
@@ -60,30 +66,34 @@ class SinusoidTrajectory(LeafSystem):
             [per_joint(t.phase, n, f"{where}.terms[{k}].phase")
              for k, t in enumerate(config.terms)]
         ).reshape(-1, n)
-        self._memo = None
-        time_only = {self.time_ticket()}
-        self.DeclareVectorOutputPort("q_d", n, self._calc_q, prerequisites_of_calc=time_only)
-        self.DeclareVectorOutputPort("v_d", n, self._calc_v, prerequisites_of_calc=time_only)
-        self.DeclareVectorOutputPort("a_d", n, self._calc_a, prerequisites_of_calc=time_only)
+        builder = DiagramBuilder()
+        sines = [
+            builder.AddNamedSystem(f"term_{k}", Sine(self._a[k], self._w[k], self._phi[k]))
+            for k in range(self._a.shape[0])
+        ]
+        offset = builder.AddNamedSystem("offset", ConstantVectorSource(self._offset))
+        # Output k of a Sine is the k-th derivative of its sinusoid.
+        for name, derivative in (("q_d", 0), ("v_d", 1), ("a_d", 2)):
+            ports = [sine.get_output_port(derivative) for sine in sines]
+            if derivative == 0:
+                ports.append(offset.get_output_port())
+            if not ports:
+                ports = [builder.AddNamedSystem(
+                    f"zero_{name}", ConstantVectorSource(np.zeros(n))).get_output_port()]
+            if len(ports) == 1:
+                builder.ExportOutput(ports[0], name)
+                continue
+            adder = builder.AddNamedSystem(f"sum_{name}", Adder(len(ports), n))
+            for i, port in enumerate(ports):
+                builder.Connect(port, adder.get_input_port(i))
+            builder.ExportOutput(adder.get_output_port(), name)
+        builder.BuildInto(self)
 
     def value(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(q_d, q̇_d, q̈_d) at time t (the last time's values are memoized:
-        they depend on t alone)."""
-        if self._memo is not None and self._memo[0] == t:
-            return self._memo[1]
+        """(q_d, q̇_d, q̈_d) at time t."""
         arg = self._w * t + self._phi
         s, c = np.sin(arg), np.cos(arg)
         q = self._offset + (self._a * s).sum(axis=0)
         v = (self._a * self._w * c).sum(axis=0)
         a = -(self._a * self._w**2 * s).sum(axis=0)
-        self._memo = (t, (q, v, a))
         return q, v, a
-
-    def _calc_q(self, context, output) -> None:
-        output.SetFromVector(self.value(context.get_time())[0])
-
-    def _calc_v(self, context, output) -> None:
-        output.SetFromVector(self.value(context.get_time())[1])
-
-    def _calc_a(self, context, output) -> None:
-        output.SetFromVector(self.value(context.get_time())[2])
