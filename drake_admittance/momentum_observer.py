@@ -144,16 +144,18 @@ class MomentumObserver(LeafSystem):
 
     def model_terms(self, x: np.ndarray) -> np.ndarray:
         """g = Cᵀ(q, q̇) q̇ − G(q) − τ_fric(q̇) of eq. (23) at plant state x [N·m]."""
+        return self._momentum_and_model_terms(x)[1]
+
+    def _momentum_and_model_terms(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         n = self._n
-        q, v = x[:n], x[n:]
-        m = self._model
-        return m.coriolis_transpose(q, v) - m.gravity(q) - self.friction(v)
+        x = np.asarray(x, dtype=float)
+        p, coriolis_t, G = self._model.observer_terms(x[:n], x[n:])
+        return p, coriolis_t - G - self.friction(x[n:])
 
     def _sample(self, x: np.ndarray, p_hat: np.ndarray) -> np.ndarray:
         """[p(x_k), g(x_k), r_k] of the sampled mode."""
-        x = np.asarray(x, dtype=float)
-        p = self.momentum(x)
-        return np.concatenate([p, self.model_terms(x), self._K_p * (p - p_hat)])
+        p, g = self._momentum_and_model_terms(x)
+        return np.concatenate([p, g, self._K_p * (p - p_hat)])
 
     def SetInitialMomentum(self, context, x0: np.ndarray) -> None:
         """Sets p̂ = p(x0) in this system's ``context`` (and, when sampled,

@@ -70,17 +70,30 @@ class NominalModel:
         twenty times slower (see :meth:`kinetic_energy_gradient`, the exact
         check used in the tests).
         """
+        return self.observer_terms(q, v)[1]
+
+    def observer_terms(self, q: np.ndarray, v: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(p = D(q) q̇, Cᵀ(q, q̇) q̇, G(q)) at one state, with one setting of
+        the plant context (see :meth:`coriolis_transpose` for Cᵀ q̇)."""
         q = np.asarray(q, dtype=float)
         v = np.asarray(v, dtype=float)
+        plant, context = self.plant, self._context
+        plant.SetPositionsAndVelocities(context, np.concatenate([q, v]))
+        p = plant.CalcMassMatrix(context) @ v
+        G = -plant.CalcGravityGeneralizedForces(context)
         speed = float(np.linalg.norm(v))
         if speed == 0.0:
-            return np.zeros(self.n)
+            return p, np.zeros(self.n), G
+        C_v = plant.CalcBiasTerm(context)
         eps = 1.0e-5
         step = (eps / speed) * v
-        D_plus = self.mass_matrix(q + step)
-        D_minus = self.mass_matrix(q - step)
+        plant.SetPositions(context, q + step)
+        D_plus = plant.CalcMassMatrix(context)
+        plant.SetPositions(context, q - step)
+        D_minus = plant.CalcMassMatrix(context)
         D_dot_v = ((D_plus - D_minus) @ v) * (speed / (2.0 * eps))
-        return D_dot_v - self.coriolis(q, v)
+        return p, D_dot_v - C_v, G
 
     def kinetic_energy_gradient(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """∂/∂q (½ q̇ᵀ D(q) q̇), by automatic differentiation in all n
