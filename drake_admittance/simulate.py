@@ -78,6 +78,20 @@ def collect_logs(handles: DiagramHandles, context) -> dict[str, np.ndarray]:
     return out
 
 
+def _finite_prefix(signals: dict[str, np.ndarray]) -> tuple[dict[str, np.ndarray], bool]:
+    """The logged samples before the first non-finite one, and whether there
+    was one (a run that failed on a NaN logs it before it stops)."""
+    bad = np.zeros(signals["t"].shape[0], dtype=bool) if "t" in signals else None
+    if bad is None:
+        return signals, False
+    for value in signals.values():
+        bad |= ~np.isfinite(value.reshape(value.shape[0], -1)).all(axis=1)
+    if not bad.any():
+        return signals, False
+    first = int(np.argmax(bad))
+    return {k: v[:first] for k, v in signals.items()}, True
+
+
 def simulate(
     handles: DiagramHandles,
     *,
@@ -146,12 +160,21 @@ def simulate(
             if stop_requested is not None and stop_requested():
                 stop_reason = "interrupted"
                 break
-    except Exception as e:  # Drake's errors arrive as RuntimeError, a system's as anything
+    except (Exception, SystemExit) as e:
+        # Drake's errors arrive as RuntimeError, a system's as anything, and
+        # Drake's failed internal checks (e.g. a NaN handed to a
+        # MultibodyPlant) as SystemExit.
         error = e
     wall_time = time.perf_counter() - start
     integrator = simulator.get_integrator()
+    signals = collect_logs(handles, context)
+    if error is not None:
+        signals, non_finite = _finite_prefix(signals)
+        state = context.get_continuous_state_vector().CopyToVector()
+        if (non_finite or not np.all(np.isfinite(state))) and "non-finite" not in str(error):
+            error = RuntimeError(f"non-finite (NaN or Inf) state; {error}")
     log = SimulationLog(
-        signals=collect_logs(handles, context),
+        signals=signals,
         num_steps=integrator.get_num_steps_taken(),
         num_derivative_evaluations=integrator.get_num_derivative_evaluations(),
         final_time=context.get_time(),

@@ -197,6 +197,24 @@ def test_diverging_run_stops_early_with_partial_logs(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["diverge"]
 
 
+def test_nan_reaching_a_drake_check_fails_the_run_with_finite_logs(tmp_path):
+    """Explicit Euler at 1 ms diverges on the Baxter within 50 ms; the NaN
+    first reaches the observer's nominal plant, whose check pydrake reports
+    as SystemExit. The run still fails cleanly, logs cut before the NaN."""
+    out = tmp_path / "nan"
+    with np.errstate(all="ignore"):
+        code, err = run_main(["run", "baxter_nn_tracking", "--scenario-text",
+                              "{final_time: 1.0, transient: 0.0, simulator: {integration_scheme: "
+                              "explicit_euler}}", "--out", out, "--no-figures"])
+    assert code == 1 and "simulation failed" in err and "Traceback" not in err
+    metrics = metrics_of(out)
+    assert metrics["status"] == "failed" and "non-finite" in metrics["error"]
+    assert 0 < metrics["simulated_time_reached"] < 1.0
+    with np.load(out / "log.npz") as log:
+        assert log["t"].size > 0
+        assert all(np.isfinite(log[k]).all() for k in log.files)
+
+
 def test_non_finite_state_that_reaches_no_port_fails_the_run():
     """A state that turns NaN without reaching the plant's input (a custom
     compensator whose ξ output stays zero) is caught between chunks."""
