@@ -104,17 +104,16 @@ class MomentumObserver(LeafSystem):
                                  context.get_continuous_state_vector().CopyToVector())
                 ),
             )
-        # r = K_p (p − p̂), needed by the output and the derivatives.
-        self._residual_cache = self.DeclareCacheEntry(
-            description="momentum residual r",
+        # Continuous time: p(x) and g(x), computed once per plant state for
+        # the output r = K_p (p − p̂) and the derivatives.
+        self._terms_cache = self.DeclareCacheEntry(
+            description="momentum p and model terms g at the plant state",
             value_producer=ValueProducer(
                 allocate=lambda: AbstractValue.Make(object()),
-                calc=lambda context, value: value.set_value(self._compute_residual(context)),
+                calc=lambda context, value: value.set_value(
+                    self._momentum_and_model_terms(self._x.Eval(context))),
             ),
-            prerequisites_of_calc={
-                self.input_port_ticket(self._x.get_index()),
-                self.xc_ticket(),
-            },
+            prerequisites_of_calc={self.input_port_ticket(self._x.get_index())},
         )
         if self._sample_period > 0:
             estimate_prerequisites = {self.discrete_state_ticket(self._g_index)}
@@ -167,12 +166,8 @@ class MomentumObserver(LeafSystem):
             context.SetDiscreteState(self._g_index, self._sample(x0, p0))
 
     def _residual(self, context) -> np.ndarray:
-        return self._residual_cache.Eval(context)
-
-    def _compute_residual(self, context) -> np.ndarray:
-        x = self._x.Eval(context)
-        p_hat = context.get_continuous_state_vector().CopyToVector()
-        return self._K_p * (self.momentum(x) - p_hat)
+        p = self._terms_cache.Eval(context)[0]
+        return self._K_p * (p - context.get_continuous_state_vector().CopyToVector())
 
     def _calc_estimate(self, context, output) -> None:
         if self._sample_period > 0:
@@ -188,6 +183,6 @@ class MomentumObserver(LeafSystem):
             p_hat_dot = (self._tau.Eval(context) + sample[n:2 * n]
                          + self._K_p * (sample[:n] - p_hat))
         else:
-            p_hat_dot = (self._tau.Eval(context) + self.model_terms(self._x.Eval(context))
+            p_hat_dot = (self._tau.Eval(context) + self._terms_cache.Eval(context)[1]
                          + self._residual(context))
         derivatives.get_mutable_vector().SetFromVector(p_hat_dot)
