@@ -34,6 +34,14 @@ class RbfFeatures:
 
     ``lower`` and ``upper`` are the box corners (one entry per input). The
     feature vector has ``num_nodes`` entries and is bounded by √m (eq. 15).
+
+    The centres are c_k = lower + s_k Δ with Δ = upper − lower and
+    s_k = k/(m − 1) (s_0 = 0 when m = 1). About the box's midpoint o they are
+    c_k = o + t_k Δ with t_k = s_k − ½, so with u = z − o::
+
+        ‖z − c_k‖² = ‖u‖² − 2 t_k uᵀΔ + t_k² ‖Δ‖²,
+
+    and S needs only the two products ‖u‖² and uᵀΔ.
     """
 
     def __init__(self, lower: np.ndarray, upper: np.ndarray, num_nodes: int, width_factor: float):
@@ -45,17 +53,86 @@ class RbfFeatures:
             raise ValueError(f"rbf.width_factor: must be > 0, got {width_factor}")
         if np.any(~(upper > lower)):
             raise ValueError("rbf: every input range needs lower < upper")
+        self.lower = lower
+        self.upper = upper
         steps = np.linspace(0.0, 1.0, num_nodes)
         # centres[k] = lower + steps[k] (upper − lower)
         self.centres = lower[None, :] + steps[:, None] * (upper - lower)[None, :]
         spacing = np.linalg.norm(upper - lower) / max(num_nodes - 1, 1)
         self.width = width_factor * spacing
         self._inv_width_sq = 1.0 / self.width**2
+        self._midpoint = 0.5 * (lower + upper)
+        self._span = upper - lower
+        self._t = steps - 0.5
+        # ln S_k = p_k uᵀΔ − r_k − ‖u‖²/η² (see the class docstring).
+        self._p = 2.0 * self._inv_width_sq * self._t
+        self._r = self._inv_width_sq * self._t**2 * (self._span @ self._span)
 
     @property
     def num_nodes(self) -> int:
         return self.centres.shape[0]
 
+    @property
+    def num_inputs(self) -> int:
+        return self.centres.shape[1]
+
+    def log_coefficients(self, num_inputs: int) -> np.ndarray:
+        """Q [m, 2N + 1] with ln S(z) = Q [u∘u, u, 1], u = z̄ − ō, for an input
+        z̄ of N = ``num_inputs`` entries whose first d = :attr:`num_inputs` are
+        z; ō is the box's midpoint o on those d entries and arbitrary after
+        them (their coefficients are zero)::
+
+            ln S_k = −(‖u‖² − 2 t_k uᵀΔ + t_k² ‖Δ‖²) / η².
+        """
+        d, w = self.num_inputs, self._inv_width_sq
+        if num_inputs < d:
+            raise ValueError(f"rbf: an input of {num_inputs} entries has fewer than {d}")
+        Q = np.zeros((self.num_nodes, 2 * num_inputs + 1))
+        Q[:, :d] = -w
+        Q[:, num_inputs : num_inputs + d] = self._p[:, None] * self._span[None, :]
+        Q[:, -1] = -self._r
+        return Q
+
     def __call__(self, z: np.ndarray) -> np.ndarray:
-        d = z[None, :] - self.centres
-        return np.exp(-np.einsum("kd,kd->k", d, d) * self._inv_width_sq)
+        u = z - self._midpoint
+        return np.exp(self._p * (u @ self._span) - (self._r + self._inv_width_sq * (u @ u)))
+
+
+class SharedRbfFeatures:
+    """The features of several :class:`RbfFeatures` that read leading parts
+    of one input z, evaluated together: network j reads the first d_j entries
+    of z, and its box is the leading d_j-dimensional part of the widest one's
+    (same lower and upper corners there).
+
+    The partial sums ‖u‖² and uᵀΔ over those leading entries are shared, so
+    every ln S⁽ʲ⁾ is one row block of a single matrix product
+    Q [u∘u, u, 1] (see :meth:`RbfFeatures.log_coefficients`). The result is
+    [S⁽¹⁾(z[:d_1]), S⁽²⁾(z[:d_2]), …], shape [networks, m] when all have m
+    nodes (one row per network).
+
+    The instance holds a scratch buffer for [u∘u, u, 1], so it must not be
+    called from concurrent threads.
+    """
+
+    def __init__(self, features: list[RbfFeatures]):
+        widest = max(features, key=lambda f: f.num_inputs)
+        d = widest.num_inputs
+        for f in features:
+            k = f.num_inputs
+            if not (np.array_equal(f.lower, widest.lower[:k])
+                    and np.array_equal(f.upper, widest.upper[:k])):
+                raise ValueError("rbf: shared features need boxes with common leading ranges")
+        if len({f.num_nodes for f in features}) != 1:
+            raise ValueError("rbf: shared features need the same number of nodes")
+        self._midpoint = widest._midpoint
+        self._Q = np.vstack([f.log_coefficients(d) for f in features])
+        self._shape = (len(features), features[0].num_nodes)
+        self._y = np.empty(2 * d + 1)
+        self._y[-1] = 1.0
+        self._d = d
+
+    def __call__(self, z: np.ndarray) -> np.ndarray:
+        d, y = self._d, self._y
+        u = np.subtract(z, self._midpoint, out=y[d : 2 * d])
+        np.multiply(u, u, out=y[:d])
+        return np.exp(self._Q @ y).reshape(self._shape)
