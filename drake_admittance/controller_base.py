@@ -53,6 +53,7 @@ class ControllerBase(LeafSystem):
         super().__init__()
         self._n = n
         self._K = np.asarray(K, dtype=float)
+        self._K2 = np.tile(np.broadcast_to(self._K, (n,)), 2)
         require_nonnegative([sample_period], "control_period")
         self._sample_period = float(sample_period)
         self._q_r = self.DeclareVectorInputPort("q_r", n)
@@ -63,7 +64,8 @@ class ControllerBase(LeafSystem):
         self._xi = self.DeclareVectorInputPort("xi", n)
         if self._sample_period > 0:
             # [s_k (5n), τ_k (n), what a subclass holds too (held_size)].
-            self._sample_index = self.DeclareDiscreteState(6 * n + held_size)
+            self._sample_size = 6 * n + held_size
+            self._sample_index = self.DeclareDiscreteState(self._sample_size)
             self.DeclarePeriodicDiscreteUpdateEvent(
                 self._sample_period, 0.0, self._update_sample
             )
@@ -95,8 +97,24 @@ class ControllerBase(LeafSystem):
         ])
 
     def _sample_now(self, context) -> np.ndarray:
+        sample = np.empty(self._sample_size)
+        self._write_sample(context, sample)
+        return sample
+
+    def _write_sample(self, context, sample: np.ndarray) -> None:
+        """Writes the sample [s_k, τ_k, held entries] of this context into
+        ``sample``: s_k from the inputs, the rest from :meth:`CalcSample`."""
         signals = self._read_signals(context)
-        return np.concatenate([signals, *self.CalcSample(context, signals)])
+        sample[: 5 * self._n] = signals
+        start = 5 * self._n
+        for part in self.CalcSample(context, signals):
+            sample[start : start + part.size] = part
+            start += part.size
+        if start != sample.size:
+            raise ValueError(
+                f"{self.get_name()}: CalcSample gave {start - 5 * self._n} entries, "
+                f"the sample holds {sample.size - 5 * self._n}"
+            )
 
     def CalcSample(self, context, signals: np.ndarray) -> tuple[np.ndarray, ...]:
         """What the sampling event holds besides s_k: (τ_k,) and, in a
@@ -108,9 +126,7 @@ class ControllerBase(LeafSystem):
         return context.get_discrete_state(self._sample_index).value()[6 * self._n:]
 
     def _update_sample(self, context, discrete_state) -> None:
-        discrete_state.get_mutable_vector(self._sample_index).SetFromVector(
-            self._sample_now(context)
-        )
+        self._write_sample(context, discrete_state.get_mutable_value(self._sample_index))
 
     def InitializeSample(self, context) -> None:
         """Sets s_k and τ_k from this context's inputs, as the sampling
@@ -148,18 +164,24 @@ class ControllerBase(LeafSystem):
         n = self._n
         if signals is None:
             signals = self.signals(context)
-        q, v = signals[:n], signals[n:2 * n]
-        q_r, v_r, a_r = signals[2 * n:3 * n], signals[3 * n:4 * n], signals[4 * n:5 * n]
-        e_q = q_r - q
-        alpha = v_r + self._K * e_q
+        e_q, e_v, rates = self._error_terms(signals)
         return {
-            "q": q,
-            "v": v,
+            "q": signals[:n],
+            "v": signals[n:2 * n],
             "e_q": e_q,
-            "alpha": alpha,
-            "e_v": alpha - v,
-            "alpha_dot": a_r + self._K * (v_r - v),
+            "alpha": rates[:n],
+            "e_v": e_v,
+            "alpha_dot": rates[n:],
         }
+
+    def _error_terms(self, signals: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(e_q, e_v, [α, α̇]) of eq. (25) from [x, q_r, q̇_r, q̈_r]:
+        [e_q, q̇_r − q̇] = [q_r, q̇_r] − [q, q̇] and
+        [α, α̇] = [q̇_r, q̈_r] + K [e_q, q̇_r − q̇], each in one array operation."""
+        n = self._n
+        differences = signals[2 * n:4 * n] - signals[:2 * n]
+        rates = signals[3 * n:5 * n] + self._K2 * differences
+        return differences[:n], rates[:n] - signals[n:2 * n], rates
 
     def _calc_e_v(self, context, output) -> None:
         output.SetFromVector(self.errors(context)["e_v"])

@@ -1,10 +1,15 @@
-"""The array code of the RBF features against a plain transcription of their
-definition (eqs. 13–15)."""
+"""The controllers' array code against a plain transcription of the documented
+equations: the RBF definition (eqs. 13–15) and the errors (eq. 25), and what
+the sampling event holds."""
 
 import numpy as np
 import pytest
 
+from drake_admittance.computed_torque import ComputedTorqueConfig, ComputedTorqueController
+from drake_admittance.pd_gravity import PdGravityConfig, PdGravityController
 from drake_admittance.rbf import RbfFeatures, SharedRbfFeatures
+
+H = 0.001
 
 
 def reference_features(z, lower, upper, m, width_factor):
@@ -17,6 +22,19 @@ def reference_features(z, lower, upper, m, width_factor):
         c = lower + k * step * (upper - lower)
         S[k] = np.exp(-np.sum((z - c) ** 2) / eta**2)
     return S
+
+
+def random_inputs(rng, n, scale=1.0):
+    return {
+        "q_r": rng.uniform(-scale, scale, n), "v_r": rng.uniform(-scale, scale, n),
+        "a_r": rng.uniform(-scale, scale, n), "x": rng.uniform(-scale, scale, 2 * n),
+        "tau_ext_hat": rng.uniform(-1, 1, n), "xi": rng.uniform(-0.1, 0.1, n),
+    }
+
+
+def fix(system, context, values):
+    for name, value in values.items():
+        system.GetInputPort(name).FixValue(context, value)
 
 
 @pytest.mark.parametrize("m", [1, 2, 7, 10])
@@ -52,3 +70,39 @@ def test_shared_features_need_common_leading_ranges():
         SharedRbfFeatures([a, b])
     with pytest.raises(ValueError, match="same number of nodes"):
         SharedRbfFeatures([a, RbfFeatures(np.zeros(3), np.ones(3), 4, 1.0)])
+
+
+@pytest.mark.parametrize("kind", ["pd_gravity", "computed_torque"])
+def test_model_based_controllers_sample_their_torque(kind, planar_model):
+    n = 2
+    make = {
+        "pd_gravity": lambda period: PdGravityController(
+            n, PdGravityConfig(kp=[40.0, 30.0], kd=[4.0, 3.0], K=[8.0, 6.0],
+                               tau_ext_feedforward=True), planar_model,
+            sample_period=period),
+        "computed_torque": lambda period: ComputedTorqueController(
+            n, ComputedTorqueConfig(K=[8.0, 6.0], K_s=[1.0, 0.5]), planar_model,
+            sample_period=period),
+    }[kind]
+    sampled, continuous = make(H), make(0.0)
+    cs, cc = sampled.CreateDefaultContext(), continuous.CreateDefaultContext()
+    rng = np.random.default_rng(5)
+    for _ in range(3):
+        u = random_inputs(rng, n)
+        fix(sampled, cs, u)
+        fix(continuous, cc, u)
+        signals = np.concatenate([u["x"], u["q_r"], u["v_r"], u["a_r"]])
+        tau = continuous.GetOutputPort("tau").Eval(cc)
+        sample = sampled.EvalUniquePeriodicDiscreteUpdate(cs).get_vector(0).value()
+        np.testing.assert_array_equal(sample, np.concatenate([signals, tau]))
+        # errors() is eq. (25).
+        err = continuous.errors(cc)
+        K = np.array([8.0, 6.0])
+        q, v = u["x"][:n], u["x"][n:]
+        e_q = u["q_r"] - q
+        np.testing.assert_array_equal(err["e_q"], e_q)
+        np.testing.assert_array_equal(err["alpha"], u["v_r"] + K * e_q)
+        np.testing.assert_array_equal(err["e_v"], u["v_r"] + K * e_q - v)
+        np.testing.assert_array_equal(err["alpha_dot"], u["a_r"] + K * (u["v_r"] - v))
+        np.testing.assert_array_equal(err["q"], q)
+        np.testing.assert_array_equal(err["v"], v)
