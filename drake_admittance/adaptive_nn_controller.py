@@ -9,7 +9,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import ValueProducer
 
 from drake_admittance.controller_base import ControllerBase
-from drake_admittance.rbf import RbfConfig, RbfFeatures
+from drake_admittance.rbf import RbfConfig, RbfFeatures, SharedRbfFeatures
 from drake_admittance.validation import per_joint, require_nonnegative, require_positive
 
 ROBUST_TERMS = ("sign", "boundary_layer", "none")
@@ -176,6 +176,7 @@ class AdaptiveNNController(ControllerBase):
         self._m = m
         self._sizes = (n * n * m, n * n * m, n * m)
         num_weights = sum(self._sizes)
+        self._num_weights = num_weights
         # Sampled: the forcing term of the update laws is held with s_k.
         super().__init__(n, K, sample_period, held_size=num_weights)
         self._robust_kind = config.robust_term
@@ -200,8 +201,20 @@ class AdaptiveNNController(ControllerBase):
             config.rbf.num_nodes,
             config.rbf.width_factor,
         )
-        # Per-entry rates of the update laws: Θ_i (row i) and Θ_i δ_i.
-        self._theta = {k: gains[k][0] for k in "DCG"}
+        # S(q) and S_C(q, q̇) together: S_C's box extends S's by the velocities.
+        self._features = SharedRbfFeatures([self.features_q, self.features_qv])
+        # Rates of the update laws: Θ_D, Θ_C, Θ_G per row i [3, n], and Θ_i δ_i
+        # per weight.
+        self._theta_rows = np.stack([gains[k][0] for k in "DCG"])
+        # _row_index[i]: the state indices of row i of Ŵ_row = [Ŵ_D, Ŵ_C, Ŵ_G]
+        # [n, 2nm + m] (blocks n × n·m, n × n·m, n × m), i.e. of
+        # [ŵ_D[i], ŵ_C[i], ŵ_G[i]] flattened.
+        a = self._sizes[0]
+        index = np.arange(num_weights)
+        self._row_index = np.concatenate([
+            index[:2 * a].reshape(2, n, n * m).transpose(1, 0, 2).reshape(n, 2 * n * m),
+            index[2 * a:].reshape(n, m),
+        ], axis=1)
         self._decay = np.concatenate([
             np.repeat(gains[k][0] * gains[k][1], size // n)
             for k, size in zip("DCG", self._sizes, strict=True)
@@ -228,7 +241,7 @@ class AdaptiveNNController(ControllerBase):
             value_producer=ValueProducer(
                 allocate=lambda: AbstractValue.Make(object()),
                 calc=lambda context, value: value.set_value(
-                    self._forcing(*self._signal_terms_cache.Eval(context))
+                    self._forcing(*self._signal_terms_cache.Eval(context)[1:])
                 ),
             ),
             prerequisites_of_calc=self.signal_tickets(),
@@ -264,20 +277,42 @@ class AdaptiveNNController(ControllerBase):
         return np.array([np.linalg.norm(part) for part in self.unpack(w)])
 
     def _compute_signal_terms(self, context, signals: np.ndarray | None = None):
-        err = self.errors(context, signals)
-        q, v = err["q"], err["v"]
-        return err, self.features_q(q), self.features_qv(np.concatenate([q, v]))
+        """(e_q, e_v, r) at :meth:`signals` (or the given ones), with the
+        networks' regressor r = [φ_D, φ_C, S(q)] (2nm + m entries)::
 
-    def _forcing(self, err, S_q, S_qv) -> np.ndarray:
-        """Θ_i e_v,i α̇_j S_k (and the C and G analogues) of the update laws,
-        flattened like the weights; outer products, no loops."""
-        th = self._theta
-        e_v = err["e_v"]
-        return np.concatenate([
-            (np.multiply.outer(th["D"] * e_v, err["alpha_dot"])[:, :, None] * S_q).ravel(),
-            (np.multiply.outer(th["C"] * e_v, err["alpha"])[:, :, None] * S_qv).ravel(),
-            np.multiply.outer(th["G"] * e_v, S_q).ravel(),
-        ])
+            φ_D = α̇ ⊗ S(q),  φ_C = α ⊗ S_C(q, q̇)   (Kronecker products),
+
+        so that D̂ α̇ + Ĉ α + Ĝ = Ŵ_row r, where row i of Ŵ_row is
+        [ŵ_D[i], ŵ_C[i], ŵ_G[i]] flattened (ŵ_D[i, j, k] multiplies α̇_j S_k)."""
+        if signals is None:
+            signals = self.signals(context)
+        n, m = self._n, self._m
+        e_q, e_v, rates = self._error_terms(signals)
+        S = self._features(signals[: 2 * n])  # [S(q), S_C(q, q̇)]
+        r = np.empty(2 * n * m + m)
+        # [α̇, α] ⊗ [S(q), S_C(q, q̇)], row by row.
+        np.multiply(rates.reshape(2, n)[::-1, :, None], S[:, None, :],
+                    out=r[: 2 * n * m].reshape(2, n, m))
+        r[2 * n * m :] = S[0]
+        return e_q, e_v, r
+
+    def _forcing(self, e_v, r, out: np.ndarray | None = None) -> np.ndarray:
+        """The forcing term F of the update laws (dŴ/dt = F − Θδ Ŵ), flattened
+        like the weights; written into ``out`` when given. With the regressor
+        r = [φ_D, φ_C, S(q)] of :meth:`_compute_signal_terms`::
+
+            F_D[i, :] = Θ_D,i e_v,i φ_D,  F_C[i, :] = Θ_C,i e_v,i φ_C,
+            F_G[i, :] = Θ_G,i e_v,i S(q),
+
+        i.e. F_D[i, j, k] = Θ_D,i e_v,i α̇_j S_k(q) (and the C analogue)."""
+        n, a, nm = self._n, self._sizes[0], self._sizes[2]
+        if out is None:
+            out = np.empty(self._num_weights)
+        rates = self._theta_rows * e_v
+        np.multiply(rates[:2, :, None], r[: 2 * nm].reshape(2, 1, nm),
+                    out=out[: 2 * a].reshape(2, n, nm))
+        np.multiply.outer(rates[2], r[2 * nm :], out=out[2 * a :].reshape(n, -1))
+        return out
 
     def CalcTorque(self, context, signals: np.ndarray | None = None) -> np.ndarray:
         if signals is None:
@@ -288,19 +323,22 @@ class AdaptiveNNController(ControllerBase):
 
     def CalcSample(self, context, signals: np.ndarray) -> tuple[np.ndarray, ...]:
         terms = self._compute_signal_terms(context, signals)
-        return self._torque(context, *terms), self._forcing(*terms)
+        return self._torque(context, *terms), self._forcing(*terms[1:])
 
-    def _torque(self, context, err, S_q, S_qv) -> np.ndarray:
-        W_D, W_C, W_G = self.weights(context)
-        D_hat = W_D @ S_q
-        C_hat = W_C @ S_qv
-        G_hat = W_G @ S_q
-        e_v = err["e_v"]
+    def _write_sample(self, context, sample: np.ndarray) -> None:
+        # CalcSample, with the forcing written in place.
+        n = self._n
+        signals = self._read_signals(context)
+        sample[: 5 * n] = signals
+        terms = self._compute_signal_terms(context, signals)
+        sample[5 * n : 6 * n] = self._torque(context, *terms)
+        self._forcing(*terms[1:], out=sample[6 * n :])
+
+    def _torque(self, context, e_q, e_v, r) -> np.ndarray:
+        w = context.get_continuous_state_vector().value()
         tau = (
-            self._s * err["e_q"]
-            + D_hat @ err["alpha_dot"]
-            + C_hat @ err["alpha"]
-            + G_hat
+            self._s * e_q
+            + w.take(self._row_index) @ r  # D̂ α̇ + Ĉ α + Ĝ
             + self._K_v * (e_v + self._xi.Eval(context))
             + _robust(self._robust_kind, self._K_s, e_v, self._phi)
         )
@@ -308,10 +346,15 @@ class AdaptiveNNController(ControllerBase):
             tau = tau - self._tau_ext_hat.Eval(context)
         return tau
 
+    def _calc_e_v(self, context, output) -> None:
+        output.SetFromVector(self._signal_terms_cache.Eval(context)[1])
+
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
-        w = context.get_continuous_state_vector().CopyToVector()
+        w = context.get_continuous_state_vector().value()
         if self.sample_period > 0:
             forcing = self.held(context)
         else:
             forcing = self._forcing_cache.Eval(context)
-        derivatives.get_mutable_vector().SetFromVector(forcing - self._decay * w)
+        dw = derivatives.get_mutable_vector().get_mutable_value()
+        np.multiply(self._decay, w, out=dw)
+        np.subtract(forcing, dw, out=dw)

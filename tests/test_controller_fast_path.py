@@ -1,15 +1,29 @@
 """The controllers' array code against a plain transcription of the documented
-equations: the RBF definition (eqs. 13–15) and the errors (eq. 25), and what
-the sampling event holds."""
+equations: the RBF definition (eqs. 13–15), the errors (eq. 25), the control
+law (eq. 26) and the weight update laws, at random states, weights, gains and
+inputs, in continuous time and sampled."""
 
 import numpy as np
 import pytest
 
+from drake_admittance.adaptive_nn_controller import (
+    AdaptiveNNConfig,
+    AdaptiveNNController,
+    NetworkGains,
+)
 from drake_admittance.computed_torque import ComputedTorqueConfig, ComputedTorqueController
 from drake_admittance.pd_gravity import PdGravityConfig, PdGravityController
-from drake_admittance.rbf import RbfFeatures, SharedRbfFeatures
+from drake_admittance.rbf import RbfConfig, RbfFeatures, SharedRbfFeatures
 
 H = 0.001
+RTOL = 1e-10
+
+
+def assert_close(actual, expected, rtol=RTOL):
+    """Equal to ``rtol`` relative to the largest entry of ``expected``."""
+    expected = np.asarray(expected)
+    np.testing.assert_allclose(actual, expected, rtol=rtol,
+                               atol=rtol * max(np.abs(expected).max(), 1e-300))
 
 
 def reference_features(z, lower, upper, m, width_factor):
@@ -35,6 +49,154 @@ def random_inputs(rng, n, scale=1.0):
 def fix(system, context, values):
     for name, value in values.items():
         system.GetInputPort(name).FixValue(context, value)
+
+
+class Reference:
+    """The adaptive controller's equations, index by index."""
+
+    def __init__(self, n, config, lower, upper):
+        self.n, self.c = n, config
+        self.m = config.rbf.num_nodes
+        self.lower, self.upper = lower, upper
+        v_max = np.full(n, config.rbf.v_max)
+        self.lower_qv = np.concatenate([lower, -v_max])
+        self.upper_qv = np.concatenate([upper, v_max])
+
+    def errors(self, u):
+        n, K = self.n, np.asarray(self.c.K)
+        q, v = u["x"][:n], u["x"][n:]
+        e_q = u["q_r"] - q
+        alpha = u["v_r"] + K * e_q
+        return q, v, e_q, alpha, alpha - v, u["a_r"] + K * (u["v_r"] - v)
+
+    def features(self, q, v):
+        rbf = self.c.rbf
+        return (
+            reference_features(q, self.lower, self.upper, self.m, rbf.width_factor),
+            reference_features(np.concatenate([q, v]), self.lower_qv, self.upper_qv, self.m,
+                               rbf.width_factor),
+        )
+
+    def torque(self, u, w):
+        """τ = s e_q + D̂ α̇ + Ĉ α + Ĝ − τ̂_ext + K_v (e_v + ξ) + robust (eq. 26)."""
+        n, m, c = self.n, self.m, self.c
+        q, v, e_q, alpha, e_v, alpha_dot = self.errors(u)
+        S, S_C = self.features(q, v)
+        W_D = w[: n * n * m].reshape(n, n, m)
+        W_C = w[n * n * m : 2 * n * n * m].reshape(n, n, m)
+        W_G = w[2 * n * n * m :].reshape(n, m)
+        tau = np.empty(n)
+        for i in range(n):
+            D_row = [W_D[i, j] @ S for j in range(n)]
+            C_row = [W_C[i, j] @ S_C for j in range(n)]
+            tau[i] = (
+                c.e_q_coupling * e_q[i]
+                + sum(D_row[j] * alpha_dot[j] for j in range(n))
+                + sum(C_row[j] * alpha[j] for j in range(n))
+                + W_G[i] @ S
+                + c.K_v[i] * (e_v[i] + u["xi"][i])
+            )
+            if c.robust_term == "sign":
+                tau[i] += c.K_s[i] * np.sign(e_v[i])
+            elif c.robust_term == "boundary_layer":
+                tau[i] += c.K_s[i] * np.tanh(e_v[i] / c.boundary_width[i])
+            if c.tau_ext_feedforward:
+                tau[i] -= u["tau_ext_hat"][i]
+        return tau
+
+    def forcing(self, u):
+        """The update laws' forcing: dŴ/dt = forcing − Θ δ Ŵ."""
+        n, m, c = self.n, self.m, self.c
+        q, v, _, alpha, e_v, alpha_dot = self.errors(u)
+        S, S_C = self.features(q, v)
+        F_D, F_C, F_G = np.empty((n, n, m)), np.empty((n, n, m)), np.empty((n, m))
+        for i in range(n):
+            for j in range(n):
+                F_D[i, j] = c.D.theta[i] * S * alpha_dot[j] * e_v[i]
+                F_C[i, j] = c.C.theta[i] * S_C * alpha[j] * e_v[i]
+            F_G[i] = c.G.theta[i] * S * e_v[i]
+        return np.concatenate([F_D.ravel(), F_C.ravel(), F_G.ravel()])
+
+    def derivatives(self, u, w):
+        n, m, c = self.n, self.m, self.c
+        decay = np.concatenate([
+            np.repeat(np.asarray(g.theta) * np.asarray(g.delta), size)
+            for g, size in ((c.D, n * m), (c.C, n * m), (c.G, m))
+        ])
+        return self.forcing(u) - decay * w
+
+
+def random_config(rng, n, robust, coupling, feedforward, m):
+    def gains():
+        return NetworkGains(theta=rng.uniform(0.005, 0.05, n).tolist(),
+                            delta=rng.uniform(0.0, 20.0, n).tolist())
+
+    return AdaptiveNNConfig(
+        K=rng.uniform(2.0, 15.0, n).tolist(), K_v=rng.uniform(0.5, 6.0, n).tolist(),
+        K_s=rng.uniform(0.0, 3.0, n).tolist(), robust_term=robust,
+        boundary_width=rng.uniform(0.05, 1.0, n).tolist(), e_q_coupling=coupling,
+        tau_ext_feedforward=feedforward, D=gains(), C=gains(), G=gains(),
+        rbf=RbfConfig(num_nodes=m, v_max=float(rng.uniform(0.5, 3.0)),
+                      width_factor=float(rng.uniform(0.5, 2.0))),
+    )
+
+
+CASES = [
+    # n, robust term, e_q coupling, feed-forward, nodes
+    (2, "boundary_layer", 1.0, True, 7),
+    (2, "sign", -1.0, False, 3),
+    (7, "boundary_layer", 1.0, True, 7),
+    (7, "none", 1.0, False, 5),
+    (3, "boundary_layer", 1.0, True, 1),
+]
+
+
+@pytest.mark.parametrize("period", [0.0, H], ids=["continuous", "sampled"])
+@pytest.mark.parametrize("case", CASES, ids=lambda c: f"n{c[0]}-{c[1]}-m{c[4]}")
+def test_nn_controller_matches_the_documented_equations(case, period):
+    n, robust, coupling, feedforward, m = case
+    rng = np.random.default_rng(CASES.index(case))
+    config = random_config(rng, n, robust, coupling, feedforward, m)
+    lower = -rng.uniform(1.0, 3.0, n)
+    upper = rng.uniform(1.0, 3.0, n)
+    ctrl = AdaptiveNNController(n, config, (lower, upper), sample_period=period)
+    ref = Reference(n, config, lower, upper)
+    context = ctrl.CreateDefaultContext()
+    for trial in range(3):
+        # The last trial leaves the RBF box (|q̇| beyond v_max, q beyond the limits).
+        u = random_inputs(rng, n, scale=1.0 if trial < 2 else 4.0)
+        fix(ctrl, context, u)
+        w = rng.normal(size=context.get_continuous_state_vector().size())
+        context.SetContinuousState(w)
+        if period > 0:
+            ctrl.InitializeSample(context)
+        tau = ctrl.GetOutputPort("tau").Eval(context)
+        assert_close(tau, ref.torque(u, w))
+        assert_close(ctrl.EvalTimeDerivatives(context).CopyToVector(), ref.derivatives(u, w))
+        assert_close(ctrl.GetOutputPort("e_v").Eval(context), ref.errors(u)[4])
+        assert_close(ctrl.CalcTorque(context), ref.torque(u, w))
+        signals = np.concatenate([u["x"], u["q_r"], u["v_r"], u["a_r"]])
+        tau_k, forcing_k = ctrl.CalcSample(context, signals)
+        assert_close(tau_k, ref.torque(u, w))
+        assert_close(forcing_k, ref.forcing(u))
+        if period > 0:
+            # The sampling event holds [s_k, τ_k, forcing_k] of the inputs at t_k,
+            # with the weights at t_k; later inputs and weights leave the
+            # torque and the forcing unchanged.
+            assert_close(context.get_discrete_state(0).value(),
+                         np.concatenate([signals, ref.torque(u, w), ref.forcing(u)]))
+            u_next = random_inputs(rng, n)
+            fix(ctrl, context, u_next)
+            w_next = rng.normal(size=w.size)
+            context.SetContinuousState(w_next)
+            assert_close(ctrl.GetOutputPort("tau").Eval(context), ref.torque(u, w))
+            assert_close(ctrl.EvalTimeDerivatives(context).CopyToVector(),
+                         ref.derivatives(u, w_next))
+            sample = ctrl.EvalUniquePeriodicDiscreteUpdate(context).get_vector(0).value()
+            signals_next = np.concatenate([u_next["x"], u_next["q_r"], u_next["v_r"],
+                                           u_next["a_r"]])
+            assert_close(sample, np.concatenate([signals_next, ref.torque(u_next, w_next),
+                                                 ref.forcing(u_next)]))
 
 
 @pytest.mark.parametrize("m", [1, 2, 7, 10])
