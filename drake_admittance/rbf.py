@@ -6,6 +6,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+# |z − o| is clipped to this per input before the products: beyond it every
+# feature is 0 already (for any width η below 1e148), and ‖u‖² cannot
+# overflow into ∞ − ∞ in the expanded distance.
+_U_BOUND = 1e150
+
 
 @dataclass
 class RbfConfig:
@@ -41,7 +46,8 @@ class RbfFeatures:
 
         ‖z − c_k‖² = ‖u‖² − 2 t_k uᵀΔ + t_k² ‖Δ‖²,
 
-    and S needs only the two products ‖u‖² and uᵀΔ.
+    and S needs only the two products ‖u‖² and uᵀΔ. Inputs at infinity give
+    S = 0, NaN inputs NaN, as the direct formula does.
     """
 
     def __init__(self, lower: np.ndarray, upper: np.ndarray, num_nodes: int, width_factor: float):
@@ -95,6 +101,7 @@ class RbfFeatures:
 
     def __call__(self, z: np.ndarray) -> np.ndarray:
         u = z - self._midpoint
+        np.minimum(np.maximum(u, -_U_BOUND, out=u), _U_BOUND, out=u)
         return np.exp(self._p * (u @ self._span) - (self._r + self._inv_width_sq * (u @ u)))
 
 
@@ -134,5 +141,6 @@ class SharedRbfFeatures:
     def __call__(self, z: np.ndarray) -> np.ndarray:
         d, y = self._d, self._y
         u = np.subtract(z, self._midpoint, out=y[d : 2 * d])
+        np.minimum(np.maximum(u, -_U_BOUND, out=u), _U_BOUND, out=u)
         np.multiply(u, u, out=y[:d])
         return np.exp(self._Q @ y).reshape(self._shape)

@@ -225,6 +225,23 @@ def test_rbf_features_match_their_definition(m):
             np.testing.assert_allclose(both[1], S_C, rtol=1e-13)
 
 
+def test_rbf_features_far_outside_the_box_are_those_of_the_definition():
+    n, m = 3, 5
+    f_q = RbfFeatures(-np.ones(n), np.ones(n), m, 1.0)
+    f_qv = RbfFeatures(-np.ones(2 * n), np.ones(2 * n), m, 1.0)
+    shared = SharedRbfFeatures([f_q, f_qv])
+    for far in (1e20, 1e160, 1e300, np.inf, -np.inf, np.nan):
+        z = np.full(2 * n, 0.3)
+        z[1] = far
+        with np.errstate(all="ignore"):
+            S = reference_features(z[:n], f_q.lower, f_q.upper, m, 1.0)
+            S_C = reference_features(z, f_qv.lower, f_qv.upper, m, 1.0)
+            both = shared(z)
+            np.testing.assert_array_equal(f_q(z[:n]), S)
+            np.testing.assert_array_equal(f_qv(z), S_C)
+        np.testing.assert_array_equal(both, np.stack([S, S_C]))
+
+
 def test_shared_features_need_common_leading_ranges():
     a = RbfFeatures(np.zeros(2), np.ones(2), 5, 1.0)
     b = RbfFeatures(np.array([0.0, -1.0, 0.0]), np.ones(3), 5, 1.0)
