@@ -81,11 +81,14 @@ def collect_logs(handles: DiagramHandles, context) -> dict[str, np.ndarray]:
 def _finite_prefix(signals: dict[str, np.ndarray]) -> tuple[dict[str, np.ndarray], bool]:
     """The logged samples before the first non-finite one, and whether there
     was one (a run that failed on a NaN logs it before it stops)."""
-    bad = np.zeros(signals["t"].shape[0], dtype=bool) if "t" in signals else None
-    if bad is None:
+    if not signals:
         return signals, False
+    # A publish event that failed part-way leaves some logs one sample longer.
+    rows = min(v.shape[0] for v in signals.values())
+    signals = {k: v[:rows] for k, v in signals.items()}
+    bad = np.zeros(rows, dtype=bool)
     for value in signals.values():
-        bad |= ~np.isfinite(value.reshape(value.shape[0], -1)).all(axis=1)
+        bad |= ~np.isfinite(value.reshape(rows, -1)).all(axis=1)
     if not bad.any():
         return signals, False
     first = int(np.argmax(bad))
