@@ -274,7 +274,8 @@ class AdaptiveNNController(ControllerBase):
 
     def weight_norms(self, w: np.ndarray) -> np.ndarray:
         """[‖Ŵ_D‖, ‖Ŵ_C‖, ‖Ŵ_G‖] (Frobenius) of a weight vector."""
-        return np.array([np.linalg.norm(part) for part in self.unpack(w)])
+        a, b, _ = self._sizes
+        return np.sqrt(np.add.reduceat(np.square(w), [0, a, a + b]))
 
     def _compute_signal_terms(self, context, signals: np.ndarray | None = None):
         """(e_q, e_v, r) at :meth:`signals` (or the given ones), with the

@@ -285,3 +285,15 @@ def test_model_based_controllers_sample_their_torque(kind, planar_model):
         np.testing.assert_array_equal(err["alpha_dot"], u["a_r"] + K * (u["v_r"] - v))
         np.testing.assert_array_equal(err["q"], q)
         np.testing.assert_array_equal(err["v"], v)
+
+
+def test_weights_norm_output_is_the_frobenius_norm_of_each_network():
+    n, m = 3, 4
+    controller = AdaptiveNNController(n, AdaptiveNNConfig(rbf=RbfConfig(num_nodes=m)),
+                                      (np.full(n, -2.0), np.full(n, 2.0)))
+    context = controller.CreateDefaultContext()
+    w = np.random.default_rng(5).normal(size=2 * n * n * m + n * m)
+    context.SetContinuousState(w)
+    expected = [np.linalg.norm(w[: n * n * m]), np.linalg.norm(w[n * n * m: 2 * n * n * m]),
+                np.linalg.norm(w[2 * n * n * m:])]
+    assert_close(controller.GetOutputPort("weights_norm").Eval(context), expected, rtol=1e-14)
