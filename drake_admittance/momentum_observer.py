@@ -62,19 +62,24 @@ class MomentumObserver(LeafSystem):
     State: ``p_hat`` [n, N·m·s].
 
     Sampled-data mode (``sample_period`` h > 0, as the robot's 1 kHz loop):
-    the observer runs in the loop. At every t_k it samples x_k = x(t_k),
-    evaluates the model terms there and publishes the residual, all held
-    until t_{k+1}::
+    the observer is a discrete-time system in the loop. At every t_k it
+    integrates eq. (23) over the past period exactly, with what was held
+    there (τ_a, which the sampled controller and gravity compensation hold,
+    and the model terms of the previous sample), then samples x_k and
+    publishes the residual, held until t_{k+1}::
 
-        dp̂/dt = τ_a(t) + g(x_k) + K_p (p(x_k) − p̂),   g = Cᵀq̇ − G − τ_fric,
-        τ̂_ext = r_k = K_p (p(x_k) − p̂(t_k)),
+        c       = τ_a[t_{k−1}, t_k) + g(x_{k−1}),   g = Cᵀq̇ − G − τ_fric,
+        p̂(t_k) = p_{k−1} + c/K_p + (p̂(t_{k−1}) − p_{k−1} − c/K_p) e^{−K_p h},
+        τ̂_ext  = r_k = K_p (p(x_k) − p̂(t_k)),
 
-    (discrete state [p(x_k), g(x_k), r_k], 3n). Per period that is one
-    set of mass matrices, bias and gravity terms instead of several per
-    derivative evaluation. Drake evaluates every sampling event at t_k from
-    the state before the events, so a controller sampling at t_k reads
-    r_{k−1}: the feed-forward is one period (1 ms) late, against the
-    observer's own time constant 1/K_p (0.31 s on the Baxter).
+    the solution of dp̂/dt = c + K_p (p_{k−1} − p̂) over [t_{k−1}, t_k].
+    Discrete state [p̂, p(x_k), g(x_k), r_k, t_k] (4n + 1); no continuous
+    state. Per period that is one set of mass matrices, bias and gravity
+    terms, and nothing in the derivative evaluations. Drake evaluates every
+    sampling event at t_k from the state before the events, so a controller
+    sampling at t_k reads r_{k−1}: the feed-forward is one period (1 ms)
+    late, against the observer's own time constant 1/K_p (0.31 s on the
+    Baxter).
     """
 
     def __init__(self, model: NominalModel, config: MomentumObserverConfig,
@@ -92,18 +97,18 @@ class MomentumObserver(LeafSystem):
         self._n = n
         self._x = self.DeclareVectorInputPort("x", 2 * n)
         self._tau = self.DeclareVectorInputPort("tau_applied", n)
-        self.DeclareContinuousState(n)
         require_nonnegative([sample_period], "control_period")
         self._sample_period = float(sample_period)
         if self._sample_period > 0:
-            self._g_index = self.DeclareDiscreteState(3 * n)
+            self._g_index = self.DeclareDiscreteState(4 * n + 1)
             self.DeclarePeriodicDiscreteUpdateEvent(
                 self._sample_period, 0.0,
                 lambda context, state: state.get_mutable_vector(self._g_index).SetFromVector(
-                    self._sample(self._x.Eval(context),
-                                 context.get_continuous_state_vector().CopyToVector())
+                    self._sampled_update(context)
                 ),
             )
+        else:
+            self.DeclareContinuousState(n)
         # Continuous time: p(x) and g(x), computed once per plant state for
         # the output r = K_p (p − p̂) and the derivatives.
         self._terms_cache = self.DeclareCacheEntry(
@@ -151,19 +156,37 @@ class MomentumObserver(LeafSystem):
         p, coriolis_t, G = self._model.observer_terms(x[:n], x[n:])
         return p, coriolis_t - G - self.friction(x[n:])
 
-    def _sample(self, x: np.ndarray, p_hat: np.ndarray) -> np.ndarray:
-        """[p(x_k), g(x_k), r_k] of the sampled mode."""
+    def _sample(self, x: np.ndarray, p_hat: np.ndarray, t: float) -> np.ndarray:
+        """The sampled mode's state [p̂, p(x_k), g(x_k), r_k, t_k] at x_k = x."""
         p, g = self._momentum_and_model_terms(x)
-        return np.concatenate([p, g, self._K_p * (p - p_hat)])
+        return np.concatenate([p_hat, p, g, self._K_p * (p - p_hat), [t]])
+
+    def _sampled_update(self, context) -> np.ndarray:
+        n = self._n
+        held = context.get_discrete_state(self._g_index).value()
+        p_hat, p, g, t_last = held[:n], held[n:2 * n], held[2 * n:3 * n], held[4 * n]
+        t = context.get_time()
+        c_over_K = (self._tau.Eval(context) + g) / self._K_p
+        decay = np.exp(-self._K_p * (t - t_last))
+        p_hat_now = p + c_over_K + (p_hat - p - c_over_K) * decay
+        return self._sample(self._x.Eval(context), p_hat_now, t)
+
+    def p_hat(self, context) -> np.ndarray:
+        """p̂ [n, N·m·s]: the continuous state, or when sampled p̂(t_k) of
+        the last sample."""
+        if self._sample_period > 0:
+            return context.get_discrete_state(self._g_index).value()[: self._n].copy()
+        return context.get_continuous_state_vector().CopyToVector()
 
     def SetInitialMomentum(self, context, x0: np.ndarray) -> None:
-        """Sets p̂ = p(x0) in this system's ``context`` (and, when sampled,
-        the held terms of the sample at x0: p(x0), g(x0) and r = 0)."""
+        """Sets p̂ = p(x0) in this system's ``context`` (when sampled, the
+        sample at x0 and the context's time: p(x0), g(x0) and r = 0)."""
         x0 = np.asarray(x0, dtype=float)
         p0 = self.momentum(x0)
-        context.SetContinuousState(p0)
         if self._sample_period > 0:
-            context.SetDiscreteState(self._g_index, self._sample(x0, p0))
+            context.SetDiscreteState(self._g_index, self._sample(x0, p0, context.get_time()))
+        else:
+            context.SetContinuousState(p0)
 
     def _residual(self, context) -> np.ndarray:
         p = self._terms_cache.Eval(context)[0]
@@ -171,18 +194,14 @@ class MomentumObserver(LeafSystem):
 
     def _calc_estimate(self, context, output) -> None:
         if self._sample_period > 0:
-            output.SetFromVector(context.get_discrete_state(self._g_index).value()[2 * self._n:])
+            n = self._n
+            output.SetFromVector(context.get_discrete_state(self._g_index).value()[3 * n:4 * n])
         else:
             output.SetFromVector(self._residual(context))
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
         if self._sample_period > 0:
-            n = self._n
-            sample = context.get_discrete_state(self._g_index).value()
-            p_hat = context.get_continuous_state_vector().CopyToVector()
-            p_hat_dot = (self._tau.Eval(context) + sample[n:2 * n]
-                         + self._K_p * (sample[:n] - p_hat))
-        else:
-            p_hat_dot = (self._tau.Eval(context) + self._terms_cache.Eval(context)[1]
-                         + self._residual(context))
+            return  # no continuous state
+        p_hat_dot = (self._tau.Eval(context) + self._terms_cache.Eval(context)[1]
+                     + self._residual(context))
         derivatives.get_mutable_vector().SetFromVector(p_hat_dot)

@@ -89,41 +89,47 @@ def test_sampled_controller_holds_torque_and_update_law_forcing():
                                continuous.EvalTimeDerivatives(cc).CopyToVector(), atol=1e-14)
 
 
-def test_sampled_observer_holds_model_terms_and_residual(baxter_model):
+def test_sampled_observer_integrates_the_past_period_and_holds_the_residual(baxter_model):
     m = baxter_model
     n = m.n
     K_p = np.linspace(1.0, 4.0, n)
     obs = MomentumObserver(m, MomentumObserverConfig(K_p=K_p.tolist()), sample_period=H)
     context = obs.CreateDefaultContext()
-    x_k = np.concatenate([RNG.uniform(-1, 1, n), RNG.uniform(-2, 2, n)])
+    assert context.num_continuous_states() == 0
+    x_0 = np.concatenate([RNG.uniform(-1, 1, n), RNG.uniform(-2, 2, n)])
     tau = RNG.uniform(-5, 5, n)
-    obs.GetInputPort("x").FixValue(context, x_k)
+    obs.GetInputPort("x").FixValue(context, x_0)
     obs.GetInputPort("tau_applied").FixValue(context, tau)
-    obs.SetInitialMomentum(context, x_k)
+    obs.SetInitialMomentum(context, x_0)
     np.testing.assert_allclose(obs.GetOutputPort("tau_ext_hat").Eval(context), 0.0, atol=1e-14)
-    # The sample at t_k, with p̂(t_k) off the momentum.
-    p_hat_k = obs.momentum(x_k) + RNG.normal(scale=0.1, size=n)
-    context.SetContinuousState(p_hat_k)
+
+    def terms(x):
+        q, v = x[:n], x[n:]
+        return (m.mass_matrix(q) @ v,
+                m.coriolis_transpose(q, v) - m.gravity(q) - m.damping * v)
+
+    # A sample at t = 0 with p̂ off the momentum; then the one at t = h.
+    p_0, g_0 = terms(x_0)
+    p_hat_0 = p_0 + RNG.normal(scale=0.1, size=n)
+    held = context.get_discrete_state_vector().CopyToVector()
+    held[:n] = p_hat_0
+    context.SetDiscreteState(held)
+    x_1 = x_0 + RNG.normal(scale=0.05, size=2 * n)
+    obs.GetInputPort("x").FixValue(context, x_1)
+    context.SetTime(H)
     apply_sample(obs, context)
-    q, v = x_k[:n], x_k[n:]
-    p_k = m.mass_matrix(q) @ v
-    g_k = m.coriolis_transpose(q, v) - m.gravity(q) - m.damping * v
-    r_k = K_p * (p_k - p_hat_k)
-    # Between samples: new x and p̂. The derivative integrates the held
-    # terms with the current p̂; the estimate stays r_k.
-    x_now = x_k + RNG.normal(scale=0.05, size=2 * n)
-    obs.GetInputPort("x").FixValue(context, x_now)
-    p_hat = p_hat_k + RNG.normal(scale=0.01, size=n)
-    context.SetContinuousState(p_hat)
-    np.testing.assert_allclose(obs.EvalTimeDerivatives(context).CopyToVector(),
-                               tau + g_k + K_p * (p_k - p_hat), atol=1e-9)
-    np.testing.assert_allclose(obs.GetOutputPort("tau_ext_hat").Eval(context), r_k,
-                               atol=1e-12)
-    # The next sample publishes the residual at the new state.
-    apply_sample(obs, context)
-    p_now = m.mass_matrix(x_now[:n]) @ x_now[n:]
-    np.testing.assert_allclose(obs.GetOutputPort("tau_ext_hat").Eval(context),
-                               K_p * (p_now - p_hat), atol=1e-12)
+    # p̂(h) solves dp̂/dt = τ + g_0 + K_p (p_0 − p̂) from p̂_0 (fine explicit steps).
+    p_hat, steps = p_hat_0.copy(), 20000
+    for _ in range(steps):
+        p_hat += (H / steps) * (tau + g_0 + K_p * (p_0 - p_hat))
+    np.testing.assert_allclose(obs.p_hat(context), p_hat, atol=1e-9)
+    p_1, _ = terms(x_1)
+    r_1 = K_p * (p_1 - obs.p_hat(context))
+    np.testing.assert_allclose(obs.GetOutputPort("tau_ext_hat").Eval(context), r_1, atol=1e-12)
+    # Between samples the estimate stays r_1, whatever x does.
+    obs.GetInputPort("x").FixValue(context, x_1 + 0.1)
+    context.SetTime(1.5 * H)
+    np.testing.assert_allclose(obs.GetOutputPort("tau_ext_hat").Eval(context), r_1, atol=1e-12)
 
 
 def test_sampled_gravity_compensation_holds_gravity(baxter_model):
