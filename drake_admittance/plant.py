@@ -24,6 +24,7 @@ from pydrake.geometry import (
     Box,
     GeometryId,
     ProximityProperties,
+    Role,
     RoleAssign,
     SceneGraph,
 )
@@ -287,12 +288,19 @@ def add_robot_plant(builder: DiagramBuilder, config: PlantConfig) -> PlantHandle
     plant.Finalize()
     _remove_effort_limits(plant, instance)
 
-    # Contact parameters of the robot's own collision geometries.
+    # Contact parameters of the robot's own collision geometries. Without an
+    # obstacle there is nothing for them to touch (the model has no
+    # self-collision candidate pairs), so they lose their proximity role: the
+    # contact query then has no geometry to update at every derivative
+    # evaluation.
     inspector = scene_graph.model_inspector()
     source_id = plant.get_source_id()
     for body_index in plant.GetBodyIndices(instance):
         body = plant.get_body(body_index)
         for geometry_id in plant.GetCollisionGeometriesForBody(body):
+            if config.obstacle is None:
+                scene_graph.RemoveRole(source_id, geometry_id, Role.kProximity)
+                continue
             props = ProximityProperties(inspector.GetProximityProperties(geometry_id))
             _set_contact_properties(props, config.contact)
             scene_graph.AssignRole(source_id, geometry_id, props, RoleAssign.kReplace)

@@ -222,3 +222,17 @@ def test_contact_parameters_reach_every_collision_geometry():
         # Each geometry has twice the pair stiffness (series combination).
         assert props.GetProperty("material", "point_contact_stiffness") == 6.0e4
         assert props.GetProperty("material", "hunt_crossley_dissipation") == 2.0
+
+
+def test_without_obstacle_no_geometry_enters_the_contact_query():
+    from pydrake.geometry import Role
+
+    for obstacle in (None, ObstacleConfig(position=[1.0, 1.0, 1.0])):
+        builder = DiagramBuilder()
+        handles = add_robot_plant(builder, PlantConfig(obstacle=obstacle))
+        inspector = handles.scene_graph.model_inspector()
+        proximity = inspector.GetAllGeometryIds(Role.kProximity)
+        if obstacle is None:
+            assert proximity == []
+        else:
+            assert len(proximity) > 4 and len(inspector.GetCollisionCandidates()) > 0
