@@ -196,9 +196,13 @@ def main(argv=None) -> int:
               f"{c['real_time_factor']:8.1f} {number(c['us_per_derivative'], 9)} "
               f"{number(r['derivative_cost_ratio'], 6)} "
               f"{'' if dev is None else format(dev, '9.2e')}")
-    print(f"total wall time {total:.1f} s with {args.jobs} parallel jobs")
+    scenarios = sum(r["diagram"]["wall_time_s"] for r in rows)
+    print(f"total wall time {total:.1f} s with {args.jobs} parallel jobs "
+          f"(the scenarios alone: {scenarios:.1f} s of simulation, "
+          f"{scenarios / max(1, args.jobs):.1f} s per job)")
     with open(args.out, "w") as f:
-        json.dump({"total_wall_time_s": total, "jobs": args.jobs, "rows": rows}, f, indent=2)
+        json.dump({"total_wall_time_s": total, "jobs": args.jobs,
+                   "scenario_wall_time_sum_s": scenarios, "rows": rows}, f, indent=2)
     print(f"wrote {args.out}")
     return 0
 
