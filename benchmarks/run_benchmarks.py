@@ -117,10 +117,13 @@ def _scenario_run(scenario, accuracy=None) -> tuple[dict, dict]:
 
 
 def benchmark_one(args) -> dict:
-    path, name, accuracy_check = args
+    path, name, accuracy_check, final_time = args
     from drake_admittance.scenario import load_scenario
 
     _, scenario = load_scenario(path, name)
+    if final_time is not None:
+        scenario.final_time = final_time
+        scenario.transient = 0.0
     row = {"scenario": name, "file": os.path.basename(str(path)),
            "final_time_s": scenario.final_time,
            "integrator": scenario.simulator.integration_scheme,
@@ -146,7 +149,7 @@ def benchmark_one(args) -> dict:
 def _expected_cost(task) -> tuple:
     from drake_admittance.scenario import load_scenario
 
-    path, name, _ = task
+    path, name, _, _ = task
     _, scenario = load_scenario(path, name)
     return (scenario.plant.obstacle is not None and scenario.plant.robot == "baxter",
             scenario.plant.robot == "baxter", scenario.final_time)
@@ -162,13 +165,16 @@ def main(argv=None) -> int:
     parser.add_argument("--accuracy-check", action="store_true",
                         help="also rerun at accuracy 1e-7 and report the deviation")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
+    parser.add_argument("--final-time", type=float, default=None,
+                        help="simulate every scenario to this time instead of its own "
+                             "(a quick check of the script, not a benchmark)")
     args = parser.parse_args(argv)
 
     tasks = []
     for path in shipped_scenario_files():
         for name in read_scenario_file(path).names:
             if not args.only or name in args.only:
-                tasks.append((str(path), name, args.accuracy_check))
+                tasks.append((str(path), name, args.accuracy_check, args.final_time))
     # Longest first (contact scenarios, then by length), so that the last
     # job to finish is a short one; the table keeps the files' order.
     order = sorted(range(len(tasks)), key=lambda i: _expected_cost(tasks[i]), reverse=True)

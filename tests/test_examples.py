@@ -20,3 +20,31 @@ def test_swap_observer_example(tmp_path):
     # Both observers follow the 1 N·m pulse: RMS error well below the pulse.
     assert len(errors) == 2
     assert all(0.0 < e < 0.25 for e in errors), errors
+
+
+def test_benchmark_script_reports_both_diagrams_and_the_accuracy(tmp_path):
+    """The benchmark's own plumbing, on 0.2 s horizons (its figures are only
+    meaningful at full length: README, Performance)."""
+    import json
+
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "run_benchmarks.py"
+    out = tmp_path / "bench.json"
+    subprocess.run(
+        [sys.executable, str(script), "--only", "planar_no_saturation", "--only",
+         "baxter_nn_tracking", "--final-time", "0.2", "--accuracy-check", "--out", str(out)],
+        capture_output=True, text=True, timeout=300, check=True,
+    )
+    report = json.loads(out.read_text())
+    assert sorted(r["scenario"] for r in report["rows"]) == [
+        "baxter_nn_tracking", "planar_no_saturation"]
+    for row in report["rows"]:
+        for part in ("diagram", "cpp_reference"):
+            figures = row[part]
+            assert figures["wall_time_s"] > 0 and figures["real_time_factor"] > 0
+            assert figures["steps_per_sim_s"] > 0 and figures["us_per_derivative"] > 0
+        assert row["derivative_cost_ratio"] > 0
+        # Tighter accuracy moves nothing by more than the issue's 1e-3 rad.
+        assert 0 <= row["max_q_deviation_rad"] < 1e-3
+    # A sampled Baxter run takes one step per control period.
+    baxter = next(r for r in report["rows"] if r["scenario"] == "baxter_nn_tracking")
+    assert abs(baxter["diagram"]["steps_per_sim_s"] - 1000) < 50
