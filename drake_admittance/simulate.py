@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
+from pydrake.systems.framework import EventStatus
 
 from drake_admittance.diagram import DiagramHandles
 
@@ -119,6 +120,9 @@ def simulate(
 
     Chunks end at multiples of the log period, where the loggers' publish
     events end an integrator step anyway, so the chunking changes no step.
+    While a single log period takes longer than two chunks should (a
+    crawling, stiff run), a per-step monitor checks the wall-clock limit and
+    stop requests as well.
 
     An error during the simulation (a non-finite state, the integrator's
     step size falling below its minimum, any exception of a system) raises
@@ -145,18 +149,47 @@ def simulate(
         period = handles.config.log_period
         last = int(np.ceil(final_time / period))
         k, per_chunk = 0, 1
+        stop = {"reason": ""}
+
+        def monitor(root_context):
+            # Installed while one log period takes longer than a chunk should
+            # (and for the first chunk): then the wall-clock limit and stop
+            # requests are checked at every step (a monitor changes no step).
+            if deadline is not None and time.perf_counter() > deadline:
+                stop["reason"] = "timeout"
+            elif stop_requested is not None and stop_requested():
+                stop["reason"] = "interrupted"
+            else:
+                return EventStatus.Succeeded()
+            return EventStatus.ReachedTermination(None, stop["reason"])
+
+        # Until the first chunk shows the run is fast, monitor every step.
+        monitored = deadline is not None or stop_requested is not None
+        if monitored:
+            simulator.set_monitor(monitor)
         while k < last:
             w0 = time.perf_counter()
             k = min(k + per_chunk, last)
             simulator.AdvanceTo(min(k * period, final_time))
             now = time.perf_counter()
             # The next chunk aims at CHUNK_WALL_TIME, at most twice as long.
-            per_chunk = max(1, min(int(per_chunk * CHUNK_WALL_TIME / max(now - w0, 1e-9)),
-                                   2 * per_chunk))
+            elapsed = max(now - w0, 1e-9)
+            per_chunk = max(1, min(int(per_chunk * CHUNK_WALL_TIME / elapsed), 2 * per_chunk))
+            crawling = (elapsed > 2 * CHUNK_WALL_TIME and per_chunk == 1
+                        and (deadline is not None or stop_requested is not None))
+            if crawling != monitored:
+                if crawling:
+                    simulator.set_monitor(monitor)
+                else:
+                    simulator.clear_monitor()
+                monitored = crawling
             if not np.all(np.isfinite(context.get_continuous_state_vector().CopyToVector())):
                 raise RuntimeError("non-finite (NaN or Inf) continuous state")
             if progress is not None:
                 progress(context.get_time())
+            if stop["reason"]:
+                stop_reason = stop["reason"]
+                break
             if deadline is not None and now > deadline:
                 stop_reason = "timeout"
                 break

@@ -256,6 +256,21 @@ def test_wall_time_limit_ends_the_run_with_status_timeout(tmp_path):
         assert 0 < log["t"][-1] < 20.0
 
 
+def test_wall_time_limit_holds_when_one_log_period_takes_longer(tmp_path):
+    """The literal sgn in continuous time crawls (seconds of wall time per
+    millisecond simulated): the limit is still checked at every step."""
+    out = tmp_path / "crawl"
+    code, err = run_main(["run", "baxter_nn_tracking", "--scenario-text",
+                          "{final_time: 2.0, transient: 0, control_period: 0.0, "
+                          "controller: {robust_term: sign}}", "--out", out,
+                          "--no-figures", "--wall-time-limit", "1.0"])
+    assert code == 1 and "simulation timed out" in err
+    metrics = metrics_of(out)
+    assert metrics["status"] == "timeout"
+    assert metrics["run"]["wall_time"] < 1.5
+    assert 0 < metrics["simulated_time_reached"] < 0.005
+
+
 def test_compare_with_one_failing_variant(tmp_path):
     src = tmp_path / "two.yaml"
     src.write_text(
