@@ -38,7 +38,7 @@ import copy
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.systems.framework import Context, Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.framework import Context, Diagram, DiagramBuilder, LeafSystem, System
 from pydrake.systems.primitives import ConstantVectorSource, VectorLogSink, ZeroOrderHold
 
 from drake_admittance.adaptive_impedance import AdaptiveImpedanceConfig, AdaptiveImpedanceController
@@ -140,7 +140,9 @@ class DiagramHandles:
     config: DiagramConfig
     plant: PlantHandles
     nominal: NominalModel
-    systems: dict[str, LeafSystem]
+    # Every named subsystem: LeafSystems, and Diagrams of Drake primitives
+    # (trajectory, gravity_compensation, the task-space admittance).
+    systems: dict[str, System]
     loggers: dict[str, VectorLogSink]
     x0: np.ndarray
 
@@ -165,7 +167,7 @@ class DiagramHandles:
             controller.InitializeSample(controller.GetMyMutableContextFromRoot(context))
 
 
-def _connect_optional(builder, source_port, system: LeafSystem, name: str) -> None:
+def _connect_optional(builder, source_port, system: System, name: str) -> None:
     if system.HasInputPort(name):
         builder.Connect(source_port, system.GetInputPort(name))
 
@@ -218,9 +220,9 @@ def build_diagram(config: DiagramConfig, custom: dict[str, LeafSystem] | None = 
     v0 = per_joint(config.v0, n, "v0") if config.v0 else np.zeros(n)
     x0 = np.concatenate([q0, v0])
     state_port = plant.get_state_output_port(plant_handles.model_instance)
-    systems: dict[str, LeafSystem] = {}
+    systems: dict[str, System] = {}
 
-    def add(name: str, system: LeafSystem) -> LeafSystem:
+    def add(name: str, system: System) -> System:
         system.set_name(name)
         builder.AddSystem(system)
         systems[name] = system
