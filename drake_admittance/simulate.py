@@ -148,7 +148,8 @@ def simulate(
         # results, do not depend on how the chunks fall.
         period = handles.config.log_period
         last = int(np.ceil(final_time / period))
-        k, per_chunk = 0, 1
+        # The last multiple at or before the start (a config may start late).
+        k, per_chunk = int(np.floor(context.get_time() / period)), 1
         stop = {"reason": ""}
 
         def monitor(root_context):

@@ -215,6 +215,20 @@ def test_nan_reaching_a_drake_check_fails_the_run_with_finite_logs(tmp_path):
         assert all(np.isfinite(log[k]).all() for k in log.files)
 
 
+def test_a_late_start_time_runs_from_there():
+    from drake_admittance.diagram import DiagramConfig, build_diagram
+    from drake_admittance.plant import PlantConfig
+    from drake_admittance.simulate import default_simulator_config, simulate
+
+    config = default_simulator_config()
+    config.start_time = 1.0
+    handles = build_diagram(DiagramConfig(plant=PlantConfig(robot="planar")))
+    log = simulate(handles, final_time=1.3, simulator_config=config)
+    t = log.signals["t"]
+    assert t[0] == 1.0 and t[-1] == pytest.approx(1.3)
+    np.testing.assert_allclose(np.diff(t), handles.config.log_period, rtol=1e-9)
+
+
 def test_non_finite_state_that_reaches_no_port_fails_the_run():
     """A state that turns NaN without reaching the plant's input (a custom
     compensator whose ξ output stays zero) is caught between chunks."""
