@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Regenerates the README's figures (docs/*.png) from full-length runs of the
-# shipped scenarios; about 5 minutes on 2 cores. Run from an environment
+# shipped scenarios; about 2 minutes on 2 cores. Run from an environment
 # where drake-admittance is installed (e.g. .venv/bin on PATH).
 set -euo pipefail
 cd "$(dirname "$0")/.."
