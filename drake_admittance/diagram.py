@@ -298,7 +298,8 @@ def build_diagram(config: DiagramConfig, custom: dict[str, LeafSystem] | None = 
         admittance = add("admittance", custom["admittance"])
     elif isinstance(config.admittance, TaskSpaceAdmittanceConfig) and not tracks_desired:
         admittance = add("admittance", make_task_space_admittance(
-            nominal.plant, spec.end_frame, config.admittance, limits))
+            nominal.plant, spec.end_frame, config.admittance, limits,
+            sample_period=config.control_period))
     elif config.admittance is not None and not tracks_desired:
         admittance = add("admittance", JointAdmittance(n, config.admittance))
     else:

@@ -533,7 +533,8 @@ class DifferentialIKReference(LeafSystem):
 def make_task_space_admittance(plant: MultibodyPlant, frame_name: str,
                                config: TaskSpaceAdmittanceConfig,
                                position_limits: tuple[np.ndarray, np.ndarray] | None = None,
-                               where: str = "admittance") -> Diagram:
+                               where: str = "admittance",
+                               sample_period: float = 0.0) -> Diagram:
     """The task-space admittance chain as one Diagram with the port contract
     of the joint-space admittance slot (see diagram.py).
 
@@ -542,12 +543,15 @@ def make_task_space_admittance(plant: MultibodyPlant, frame_name: str,
     [n], ``x`` [2n]; outputs ``q_r``, ``v_r``, ``a_r`` [n] and, for logging,
     ``f_hat`` [3 or 6], ``x_r`` [3], ``x_d`` [3], ``sigma_min`` [1]. Its
     subsystems are named ``wrench_estimate``, ``desired_pose``,
-    ``task_admittance`` and ``differential_ik``.
+    ``task_admittance`` and ``differential_ik``. With ``sample_period``
+    h > 0 (the diagram's ``control_period``) the wrench estimate holds its
+    pseudo-inverse from the samples q_k (see :class:`WrenchEstimator`).
     """
     config.validate(where)
     builder = DiagramBuilder()
     wrench = builder.AddNamedSystem("wrench_estimate", WrenchEstimator(
-        plant, frame_name, config.wrench, config.damping_threshold, config.max_damping, where))
+        plant, frame_name, config.wrench, config.damping_threshold, config.max_damping, where,
+        sample_period=sample_period))
     position = None
     if config.position_trajectory is not None:
         position = SinusoidTrajectory(3, config.position_trajectory,

@@ -9,6 +9,8 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
+from drake_admittance.validation import require_nonnegative
+
 WRENCH_KINDS = ("translational", "full")
 
 
@@ -91,11 +93,20 @@ class WrenchEstimator(LeafSystem):
     Ports (n joints): inputs ``x`` [2n] (q [rad], q̇ [rad/s]), ``tau_ext_hat``
     [n, N·m]; outputs ``f_hat`` [3 or 6] and ``sigma_min`` [1] (smallest
     singular value of J at q, m/rad for "translational"). No state.
+
+    With ``sample_period`` h > 0 (the sampled-data loop) the damped
+    pseudo-inverse is computed at the samples q_k = q(t_k) and held, as the
+    robot's 1 kHz loop would: f̂ = W_k τ̂_ext with
+    W_k = (J Jᵀ + λ² I)⁻¹ J at q_k (discrete state [W_k, σ_min(q_k)], set
+    at initialization too). τ̂_ext is read live, so f̂ follows the
+    observer's estimate without a further delay; since that estimate is
+    held as well, f̂ is constant between samples and costs nothing in the
+    derivative evaluations.
     """
 
     def __init__(self, plant: MultibodyPlant, frame_name: str, wrench: str = "translational",
                  damping_threshold: float = 0.05, max_damping: float = 0.05,
-                 where: str = "admittance"):
+                 where: str = "admittance", sample_period: float = 0.0):
         super().__init__()
         if wrench not in WRENCH_KINDS:
             raise ValueError(
@@ -118,6 +129,22 @@ class WrenchEstimator(LeafSystem):
         self._tau = self.DeclareVectorInputPort("tau_ext_hat", n)
         x_ticket = self.input_port_ticket(self._x.get_index())
         tau_ticket = self.input_port_ticket(self._tau.get_index())
+        require_nonnegative([sample_period], "control_period")
+        self._sample_period = float(sample_period)
+        if self._sample_period > 0:
+            self._held = self.DeclareDiscreteState(self._k * n + 1)
+            self.DeclarePeriodicDiscreteUpdateEvent(self._sample_period, 0.0, self._sample)
+            self.DeclareInitializationDiscreteUpdateEvent(self._sample)
+            held = {self.discrete_state_ticket(self._held)}
+            self.DeclareVectorOutputPort(
+                "f_hat", self._k,
+                lambda c, o: o.SetFromVector(self._held_inverse(c) @ self._tau.Eval(c)),
+                prerequisites_of_calc=held | {tau_ticket})
+            self.DeclareVectorOutputPort(
+                "sigma_min", 1,
+                lambda c, o: o.SetFromVector(c.get_discrete_state(self._held).value()[-1:]),
+                prerequisites_of_calc=held)
+            return
         self._cache = self.DeclareCacheEntry(
             description="damped least-squares wrench",
             value_producer=ValueProducer(
@@ -145,6 +172,23 @@ class WrenchEstimator(LeafSystem):
         """(f̂, σ_min, λ²) at configuration q for joint torque τ."""
         return damped_pinv_transpose_apply(
             self.jacobian(q), np.asarray(tau, dtype=float), self._threshold, self._max_damping)
+
+    def inverse(self, q: np.ndarray) -> tuple[np.ndarray, float]:
+        """(W, σ_min) at configuration q, with W = (J Jᵀ + λ²I)⁻¹ J [k×n] so
+        that f̂ = W τ (see :func:`damped_pinv_transpose_apply`)."""
+        U, s, Vt = np.linalg.svd(self.jacobian(q), full_matrices=False)
+        sigma_min = float(s[-1])
+        lam2 = damping_schedule(sigma_min, self._threshold, self._max_damping)
+        gains = s / (s * s + lam2) if lam2 > 0 else 1.0 / s
+        return (U * gains) @ Vt, sigma_min
+
+    def _sample(self, context, discrete_state) -> None:
+        W, sigma_min = self.inverse(self._x.Eval(context)[: self._n])
+        discrete_state.get_mutable_vector(self._held).SetFromVector(
+            np.concatenate([W.ravel(), [sigma_min]]))
+
+    def _held_inverse(self, context) -> np.ndarray:
+        return context.get_discrete_state(self._held).value()[:-1].reshape(self._k, self._n)
 
     def _compute(self, context):
         x = self._x.Eval(context)

@@ -118,6 +118,28 @@ def test_wrench_estimate_recovers_a_known_wrench(plant, wrench, f):
     assert sigma > 0.05  # q0 is far from singular: no damping
 
 
+@pytest.mark.parametrize("wrench", ["translational", "full"])
+def test_sampled_wrench_estimate_holds_the_inverse_of_its_sample(plant, wrench):
+    sampled = WrenchEstimator(plant, FRAME, wrench, sample_period=0.001)
+    continuous = WrenchEstimator(plant, FRAME, wrench)
+    rng = np.random.default_rng(3)
+    q_k = Q0 + rng.normal(scale=0.05, size=7)
+    context, reference = sampled.CreateDefaultContext(), continuous.CreateDefaultContext()
+    for system, c in ((sampled, context), (continuous, reference)):
+        system.GetInputPort("x").FixValue(c, np.concatenate([q_k, np.zeros(7)]))
+    context.SetDiscreteState(sampled.EvalUniquePeriodicDiscreteUpdate(context))
+    # Between samples: q moves, τ̂ changes; f̂ = W(q_k) τ̂ with τ̂ read now.
+    sampled.GetInputPort("x").FixValue(context, np.concatenate([q_k + 0.1, np.zeros(7)]))
+    for _ in range(2):
+        tau = rng.normal(size=7)
+        sampled.GetInputPort("tau_ext_hat").FixValue(context, tau)
+        continuous.GetInputPort("tau_ext_hat").FixValue(reference, tau)
+        np.testing.assert_allclose(sampled.GetOutputPort("f_hat").Eval(context),
+                                   continuous.GetOutputPort("f_hat").Eval(reference), atol=1e-10)
+    np.testing.assert_allclose(sampled.GetOutputPort("sigma_min").Eval(context),
+                               continuous.GetOutputPort("sigma_min").Eval(reference), rtol=1e-12)
+
+
 def test_wrench_full_separates_a_moment_from_the_force(plant):
     # A pure moment at the hand: the 6-D estimate sees it as a moment; the
     # 3-D one can only explain it (in the least-squares sense) as a force.
