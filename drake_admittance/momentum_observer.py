@@ -59,7 +59,7 @@ class MomentumObserver(LeafSystem):
       the observer state, never on ``tau_applied``, so there is no algebraic
       loop through the controller.
 
-    State: ``p_hat`` [n, N·m·s].
+    State: ``p_hat`` [n, N·m·s] (continuous time; see below for the sampled mode).
 
     Sampled-data mode (``sample_period`` h > 0, as the robot's 1 kHz loop):
     the observer is a discrete-time system in the loop. At every t_k it
@@ -100,10 +100,10 @@ class MomentumObserver(LeafSystem):
         require_nonnegative([sample_period], "control_period")
         self._sample_period = float(sample_period)
         if self._sample_period > 0:
-            self._g_index = self.DeclareDiscreteState(4 * n + 1)
+            self._held_index = self.DeclareDiscreteState(4 * n + 1)
             self.DeclarePeriodicDiscreteUpdateEvent(
                 self._sample_period, 0.0,
-                lambda context, state: state.get_mutable_vector(self._g_index).SetFromVector(
+                lambda context, state: state.get_mutable_vector(self._held_index).SetFromVector(
                     self._sampled_update(context)
                 ),
             )
@@ -121,7 +121,7 @@ class MomentumObserver(LeafSystem):
             prerequisites_of_calc={self.input_port_ticket(self._x.get_index())},
         )
         if self._sample_period > 0:
-            estimate_prerequisites = {self.discrete_state_ticket(self._g_index)}
+            estimate_prerequisites = {self.discrete_state_ticket(self._held_index)}
         else:
             estimate_prerequisites = {self.input_port_ticket(self._x.get_index()),
                                       self.xc_ticket()}
@@ -163,7 +163,7 @@ class MomentumObserver(LeafSystem):
 
     def _sampled_update(self, context) -> np.ndarray:
         n = self._n
-        held = context.get_discrete_state(self._g_index).value()
+        held = context.get_discrete_state(self._held_index).value()
         p_hat, p, g, t_last = held[:n], held[n:2 * n], held[2 * n:3 * n], held[4 * n]
         t = context.get_time()
         c_over_K = (self._tau.Eval(context) + g) / self._K_p
@@ -175,7 +175,7 @@ class MomentumObserver(LeafSystem):
         """p̂ [n, N·m·s]: the continuous state, or when sampled p̂(t_k) of
         the last sample."""
         if self._sample_period > 0:
-            return context.get_discrete_state(self._g_index).value()[: self._n].copy()
+            return context.get_discrete_state(self._held_index).value()[: self._n].copy()
         return context.get_continuous_state_vector().CopyToVector()
 
     def SetInitialMomentum(self, context, x0: np.ndarray) -> None:
@@ -184,7 +184,7 @@ class MomentumObserver(LeafSystem):
         x0 = np.asarray(x0, dtype=float)
         p0 = self.momentum(x0)
         if self._sample_period > 0:
-            context.SetDiscreteState(self._g_index, self._sample(x0, p0, context.get_time()))
+            context.SetDiscreteState(self._held_index, self._sample(x0, p0, context.get_time()))
         else:
             context.SetContinuousState(p0)
 
@@ -195,7 +195,7 @@ class MomentumObserver(LeafSystem):
     def _calc_estimate(self, context, output) -> None:
         if self._sample_period > 0:
             n = self._n
-            output.SetFromVector(context.get_discrete_state(self._g_index).value()[3 * n:4 * n])
+            output.SetFromVector(context.get_discrete_state(self._held_index).value()[3 * n:4 * n])
         else:
             output.SetFromVector(self._residual(context))
 
