@@ -56,6 +56,21 @@ def test_trajectory_derivatives_are_exact():
         np.testing.assert_allclose(a, expected_a, atol=1e-14)
 
 
+@pytest.mark.parametrize("terms", [[], [SinusoidTerm(amplitude=[0.5], frequency=[2.0],
+                                                     phase=[0.1])]])
+def test_trajectory_with_no_or_one_term(terms):
+    system = SinusoidTrajectory(2, TrajectoryConfig(offset=[0.3, -0.2], terms=terms))
+    context = system.CreateDefaultContext()
+    t = 0.7
+    context.SetTime(t)
+    a = 0.5 if terms else 0.0
+    expected = {"q_d": np.array([0.3, -0.2]) + a * np.sin(2 * t + 0.1),
+                "v_d": np.full(2, 2 * a * np.cos(2 * t + 0.1)),
+                "a_d": np.full(2, -4 * a * np.sin(2 * t + 0.1))}
+    for name, value in expected.items():
+        np.testing.assert_allclose(system.GetOutputPort(name).Eval(context), value, atol=1e-14)
+
+
 # ------------------------------------------------------------------ observer
 
 
