@@ -190,7 +190,6 @@ class AdaptiveNNController(ControllerBase):
             delta = per_joint(g.delta, n, f"{where}.{name}.delta")
             require_nonnegative(delta, f"{where}.{name}.delta")
             gains[name] = (theta, delta)
-        self._gains = gains
 
         lower, upper = position_ranges(config.rbf, position_limits, n, where)
         v_max = np.full(n, config.rbf.v_max)
@@ -323,17 +322,16 @@ class AdaptiveNNController(ControllerBase):
         return self._torque(context, *terms)
 
     def CalcSample(self, context, signals: np.ndarray) -> tuple[np.ndarray, ...]:
-        terms = self._compute_signal_terms(context, signals)
-        return self._torque(context, *terms), self._forcing(*terms[1:])
+        held = np.empty(self._n + self._num_weights)
+        self._write_held(context, signals, held)
+        return held[: self._n], held[self._n :]
 
-    def _write_sample(self, context, sample: np.ndarray) -> None:
-        # CalcSample, with the forcing written in place.
+    def _write_held(self, context, signals: np.ndarray, out: np.ndarray) -> None:
+        # τ_k, then the update laws' forcing written in place.
         n = self._n
-        signals = self._read_signals(context)
-        sample[: 5 * n] = signals
         terms = self._compute_signal_terms(context, signals)
-        sample[5 * n : 6 * n] = self._torque(context, *terms)
-        self._forcing(*terms[1:], out=sample[6 * n :])
+        out[:n] = self._torque(context, *terms)
+        self._forcing(*terms[1:], out=out[n:])
 
     def _torque(self, context, e_q, e_v, r) -> np.ndarray:
         w = context.get_continuous_state_vector().value()

@@ -103,17 +103,22 @@ class ControllerBase(LeafSystem):
 
     def _write_sample(self, context, sample: np.ndarray) -> None:
         """Writes the sample [s_k, τ_k, held entries] of this context into
-        ``sample``: s_k from the inputs, the rest from :meth:`CalcSample`."""
+        ``sample``: s_k from the inputs, the rest by :meth:`_write_held`."""
         signals = self._read_signals(context)
         sample[: 5 * self._n] = signals
-        start = 5 * self._n
+        self._write_held(context, signals, sample[5 * self._n:])
+
+    def _write_held(self, context, signals: np.ndarray, out: np.ndarray) -> None:
+        """Writes [τ_k, held entries] at ``signals`` into ``out``, from
+        :meth:`CalcSample` (a subclass may write them in place instead)."""
+        start = 0
         for part in self.CalcSample(context, signals):
-            sample[start : start + part.size] = part
+            out[start : start + part.size] = part
             start += part.size
-        if start != sample.size:
+        if start != out.size:
             raise ValueError(
-                f"{self.get_name()}: CalcSample gave {start - 5 * self._n} entries, "
-                f"the sample holds {sample.size - 5 * self._n}"
+                f"{self.get_name()}: CalcSample gave {start} entries, "
+                f"the sample holds {out.size}"
             )
 
     def CalcSample(self, context, signals: np.ndarray) -> tuple[np.ndarray, ...]:
