@@ -150,22 +150,27 @@ def simulate(
         last = int(np.ceil(final_time / period))
         # The last multiple at or before the start (a config may start late).
         k, per_chunk = int(np.floor(context.get_time() / period)), 1
+        stoppable = deadline is not None or stop_requested is not None
         stop = {"reason": ""}
+
+        def why_stop(now: float) -> str:
+            if deadline is not None and now > deadline:
+                return "timeout"
+            if stop_requested is not None and stop_requested():
+                return "interrupted"
+            return ""
 
         def monitor(root_context):
             # Installed while one log period takes longer than a chunk should
             # (and for the first chunk): then the wall-clock limit and stop
             # requests are checked at every step (a monitor changes no step).
-            if deadline is not None and time.perf_counter() > deadline:
-                stop["reason"] = "timeout"
-            elif stop_requested is not None and stop_requested():
-                stop["reason"] = "interrupted"
-            else:
-                return EventStatus.Succeeded()
-            return EventStatus.ReachedTermination(None, stop["reason"])
+            stop["reason"] = why_stop(time.perf_counter())
+            if stop["reason"]:
+                return EventStatus.ReachedTermination(None, stop["reason"])
+            return EventStatus.Succeeded()
 
         # Until the first chunk shows the run is fast, monitor every step.
-        monitored = deadline is not None or stop_requested is not None
+        monitored = stoppable
         if monitored:
             simulator.set_monitor(monitor)
         while k < last:
@@ -176,8 +181,7 @@ def simulate(
             # The next chunk aims at CHUNK_WALL_TIME, at most twice as long.
             elapsed = max(now - w0, 1e-9)
             per_chunk = max(1, min(int(per_chunk * CHUNK_WALL_TIME / elapsed), 2 * per_chunk))
-            crawling = (elapsed > 2 * CHUNK_WALL_TIME and per_chunk == 1
-                        and (deadline is not None or stop_requested is not None))
+            crawling = stoppable and elapsed > 2 * CHUNK_WALL_TIME and per_chunk == 1
             if crawling != monitored:
                 if crawling:
                     simulator.set_monitor(monitor)
@@ -188,14 +192,8 @@ def simulate(
                 raise RuntimeError("non-finite (NaN or Inf) continuous state")
             if progress is not None:
                 progress(context.get_time())
-            if stop["reason"]:
-                stop_reason = stop["reason"]
-                break
-            if deadline is not None and now > deadline:
-                stop_reason = "timeout"
-                break
-            if stop_requested is not None and stop_requested():
-                stop_reason = "interrupted"
+            stop_reason = stop["reason"] or why_stop(now)
+            if stop_reason:
                 break
     except (Exception, SystemExit) as e:
         # Drake's errors arrive as RuntimeError, a system's as anything, and
