@@ -40,7 +40,6 @@ class GravityCompensation(Diagram):
         super().__init__()
         n = model.n
         require_nonnegative([sample_period], "control_period")
-        self._sample_period = float(sample_period)
         builder = DiagramBuilder()
         gravity = builder.AddNamedSystem("gravity", InverseDynamics(
             model.plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation))
@@ -49,8 +48,8 @@ class GravityCompensation(Diagram):
         builder.ExportInput(gravity.get_input_port_estimated_state(), "x")
         g = gravity.get_output_port_generalized_force()
         self._hold = None
-        if self._sample_period > 0:
-            self._hold = builder.AddNamedSystem("hold", ZeroOrderHold(self._sample_period, n))
+        if sample_period > 0:
+            self._hold = builder.AddNamedSystem("hold", ZeroOrderHold(sample_period, n))
             builder.Connect(g, self._hold.get_input_port())
             g = self._hold.get_output_port()
         builder.Connect(g, adder.get_input_port(1))

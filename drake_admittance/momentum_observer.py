@@ -107,22 +107,20 @@ class MomentumObserver(LeafSystem):
                     self._sampled_update(context)
                 ),
             )
-        else:
-            self.DeclareContinuousState(n)
-        # Continuous time: p(x) and g(x), computed once per plant state for
-        # the output r = K_p (p − p̂) and the derivatives.
-        self._terms_cache = self.DeclareCacheEntry(
-            description="momentum p and model terms g at the plant state",
-            value_producer=ValueProducer(
-                allocate=lambda: AbstractValue.Make(object()),
-                calc=lambda context, value: value.set_value(
-                    self._momentum_and_model_terms(self._x.Eval(context))),
-            ),
-            prerequisites_of_calc={self.input_port_ticket(self._x.get_index())},
-        )
-        if self._sample_period > 0:
             estimate_prerequisites = {self.discrete_state_ticket(self._held_index)}
         else:
+            self.DeclareContinuousState(n)
+            # p(x) and g(x), computed once per plant state for the output
+            # r = K_p (p − p̂) and the derivatives.
+            self._terms_cache = self.DeclareCacheEntry(
+                description="momentum p and model terms g at the plant state",
+                value_producer=ValueProducer(
+                    allocate=lambda: AbstractValue.Make(object()),
+                    calc=lambda context, value: value.set_value(
+                        self._momentum_and_model_terms(self._x.Eval(context))),
+                ),
+                prerequisites_of_calc={self.input_port_ticket(self._x.get_index())},
+            )
             estimate_prerequisites = {self.input_port_ticket(self._x.get_index()),
                                       self.xc_ticket()}
         self.DeclareVectorOutputPort(
