@@ -54,7 +54,7 @@ from drake_admittance.validation import per_joint, require_positive
 from drake_admittance.wrench_estimate import (
     WRENCH_KINDS,
     WrenchEstimator,
-    damping_schedule,
+    damped_pinv_transpose,
     task_jacobian,
 )
 
@@ -360,10 +360,8 @@ class TaskSpaceAdmittance(LeafSystem):
 
 
 def damped_pinv(J: np.ndarray, threshold: float, max_damping: float) -> np.ndarray:
-    """Jᵀ(J Jᵀ + λ²I)⁻¹ with λ² from :func:`damping_schedule`."""
-    U, s, Vt = np.linalg.svd(J, full_matrices=False)
-    lam2 = damping_schedule(float(s[-1]), threshold, max_damping)
-    return Vt.T @ np.diag(s / (s * s + lam2)) @ U.T
+    """Jᵀ(J Jᵀ + λ²I)⁻¹, the transpose of :func:`damped_pinv_transpose`."""
+    return damped_pinv_transpose(J, threshold, max_damping)[0].T
 
 
 class DifferentialIKReference(LeafSystem):

@@ -47,19 +47,30 @@ def damping_schedule(sigma_min: float, threshold: float, max_damping: float) -> 
     return (1.0 - (sigma_min / threshold) ** 2) * max_damping**2
 
 
-def damped_pinv_transpose_apply(J: np.ndarray, tau: np.ndarray, threshold: float,
-                                max_damping: float) -> tuple[np.ndarray, float, float]:
-    """f = (J Jᵀ + λ²I)⁻¹ J τ, the damped least-squares solution of Jᵀ f = τ.
+def damped_pinv_transpose(J: np.ndarray, threshold: float, max_damping: float
+                          ) -> tuple[np.ndarray, float, float]:
+    """W = (J Jᵀ + λ²I)⁻¹ J, the damped least-squares inverse of Jᵀ (and
+    Wᵀ the damped pseudo-inverse of J), with λ² from :func:`damping_schedule`.
 
-    Returns (f, σ_min, λ²). Through the SVD J = U Σ Vᵀ:
-    f = U diag(σ_i / (σ_i² + λ²)) Vᵀ τ. With λ = 0 and τ = Jᵀ f₀ it returns f₀
-    exactly (J has full row rank).
+    Returns (W, σ_min, λ²). Through the SVD J = U Σ Vᵀ:
+    W = U diag(σ_i / (σ_i² + λ²)) Vᵀ.
     """
     U, s, Vt = np.linalg.svd(J, full_matrices=False)
     sigma_min = float(s[-1])
     lam2 = damping_schedule(sigma_min, threshold, max_damping)
     gains = s / (s * s + lam2) if lam2 > 0 else 1.0 / s
-    return U @ (gains * (Vt @ tau)), sigma_min, lam2
+    return (U * gains) @ Vt, sigma_min, lam2
+
+
+def damped_pinv_transpose_apply(J: np.ndarray, tau: np.ndarray, threshold: float,
+                                max_damping: float) -> tuple[np.ndarray, float, float]:
+    """f = (J Jᵀ + λ²I)⁻¹ J τ, the damped least-squares solution of Jᵀ f = τ.
+
+    Returns (f, σ_min, λ²) (see :func:`damped_pinv_transpose`). With λ = 0
+    and τ = Jᵀ f₀ it returns f₀ exactly (J has full row rank).
+    """
+    W, sigma_min, lam2 = damped_pinv_transpose(J, threshold, max_damping)
+    return W @ tau, sigma_min, lam2
 
 
 class WrenchEstimator(LeafSystem):
@@ -173,17 +184,9 @@ class WrenchEstimator(LeafSystem):
         return damped_pinv_transpose_apply(
             self.jacobian(q), np.asarray(tau, dtype=float), self._threshold, self._max_damping)
 
-    def inverse(self, q: np.ndarray) -> tuple[np.ndarray, float]:
-        """(W, σ_min) at configuration q, with W = (J Jᵀ + λ²I)⁻¹ J [k×n] so
-        that f̂ = W τ (see :func:`damped_pinv_transpose_apply`)."""
-        U, s, Vt = np.linalg.svd(self.jacobian(q), full_matrices=False)
-        sigma_min = float(s[-1])
-        lam2 = damping_schedule(sigma_min, self._threshold, self._max_damping)
-        gains = s / (s * s + lam2) if lam2 > 0 else 1.0 / s
-        return (U * gains) @ Vt, sigma_min
-
     def _sample(self, context, discrete_state) -> None:
-        W, sigma_min = self.inverse(self._x.Eval(context)[: self._n])
+        W, sigma_min, _ = damped_pinv_transpose(
+            self.jacobian(self._x.Eval(context)[: self._n]), self._threshold, self._max_damping)
         discrete_state.get_mutable_vector(self._held).SetFromVector(
             np.concatenate([W.ravel(), [sigma_min]]))
 
