@@ -26,10 +26,10 @@ Units: rad, rad/s, rad/s², N·m; x = [q, q̇]. A custom system may declare
 only the inputs it needs among those listed.
 
 With ``control_period`` h > 0 (the sampled-data model of Baxter's 1 kHz
-loop) the controller, the momentum observer and the robot-side gravity
-compensation sample at t_k = k h and hold between samples (see
-``controller_base``); a custom controller that is not a ControllerBase gets
-a zero-order hold on its ``tau`` instead.
+loop) the controller, the momentum observer, the robot-side gravity
+compensation and the task-space wrench estimate sample at t_k = k h and hold
+between samples (see ``controller_base``); a custom controller that is not a
+ControllerBase gets a zero-order hold on its ``tau`` instead.
 """
 
 from __future__ import annotations
