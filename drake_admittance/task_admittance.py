@@ -47,6 +47,7 @@ from pydrake.multibody.inverse_kinematics import (
     DoDifferentialInverseKinematics,
 )
 from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem, ValueProducer
 
 from drake_admittance.trajectory import SinusoidTrajectory, TrajectoryConfig
@@ -184,8 +185,6 @@ class _Kinematics:
 
     def bias(self) -> np.ndarray:
         """J̇ v = [a_bias (3); α_bias (3)] at the set (q, v) [m/s², rad/s²]."""
-        from pydrake.multibody.tree import JacobianWrtVariable
-
         world = self.plant.world_frame()
         A = self.plant.CalcBiasSpatialAcceleration(
             self.context, JacobianWrtVariable.kV, self.frame, np.zeros(3), world, world)
