@@ -5,9 +5,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from drake_admittance.validation import per_joint, require_positive
+from drake_admittance.validation import per_joint, require_nonnegative, require_positive
 
 ADMITTANCE_FORMS = ("MCK", "CK", "K")
 
@@ -57,9 +58,28 @@ class JointAdmittance(LeafSystem):
     [n, rad/s], ``a_r`` [n, rad/s²].
 
     State (MCK): ``[e, ė]`` [2n]; (CK): ``e`` [n]; (K): none.
+
+    Sampled-data mode (``sample_period`` h > 0, for a τ̂_ext held over each
+    period [t_k, t_{k+1}) as the sampled momentum observer holds it): the
+    model is linear with a constant input between samples, so it is solved
+    in closed form instead of being integrated. The state is discrete,
+    ``[e_k(, ė_k), t_k]``, the model's state at the last sample; at any
+    time t ≥ t_k the outputs are the exact solution from it under the
+    input's present value (which is the one held since t_k)::
+
+        MCK:  [e; ė](t) = Φ(t − t_k) [e_k; ė_k] + Γ(t − t_k) τ̂,
+              Φ(Δ) = exp(AΔ), Γ(Δ) = A⁻¹(Φ(Δ) − I) b per joint,
+              A = [[0, 1], [−K_d/M_d, −C_d/M_d]], b = [0, 1/M_d];
+        CK:   e(t) = e^{−aΔ} e_k + (1 − e^{−aΔ}) τ̂/K_d,  a = K_d/C_d,
+
+    with ė and ë from the model as above. At t_{k+1} the event stores the
+    solution there, so the sampled model equals the continuous one fed the
+    same held τ̂_ext, with no continuous state for the integrator to carry.
+    Fed an input that varies within a period, it holds the value the input
+    has at the end of each period over that period.
     """
 
-    def __init__(self, n: int, config: AdmittanceConfig):
+    def __init__(self, n: int, config: AdmittanceConfig, sample_period: float = 0.0):
         super().__init__()
         if config.form not in ADMITTANCE_FORMS:
             raise ValueError(
@@ -81,31 +101,61 @@ class JointAdmittance(LeafSystem):
         self._v_d = self.DeclareVectorInputPort("v_d", n)
         self._a_d = self.DeclareVectorInputPort("a_d", n)
         self._tau = self.DeclareVectorInputPort("tau_ext_hat", n)
+        require_nonnegative([sample_period], "control_period")
         num_states = {"MCK": 2 * n, "CK": n, "K": 0}[self._form]
-        if num_states:
-            self.DeclareContinuousState(num_states)
-        xc = {self.xc_ticket()} if num_states else set()
+        self._num_states = num_states
+        self._sample_period = float(sample_period) if num_states else 0.0
         tau_ticket = {self.input_port_ticket(self._tau.get_index())}
         qd = {self.input_port_ticket(self._q_d.get_index())}
         vd = {self.input_port_ticket(self._v_d.get_index())}
         ad = {self.input_port_ticket(self._a_d.get_index())}
-        # The K form's q_r depends on τ̂_ext; the CK form's v_r and a_r do.
-        self.DeclareVectorOutputPort(
-            "q_r", n, self._calc_q_r,
-            prerequisites_of_calc=qd | xc | (tau_ticket if self._form == "K" else set()),
-        )
-        self.DeclareVectorOutputPort(
-            "v_r", n, self._calc_v_r,
-            prerequisites_of_calc=vd | xc | (tau_ticket if self._form == "CK" else set()),
-        )
-        self.DeclareVectorOutputPort(
-            "a_r", n, self._calc_a_r,
-            prerequisites_of_calc=ad | xc | (tau_ticket if self._form != "K" else set()),
-        )
+        if self._sample_period > 0:
+            self._held_index = self.DeclareDiscreteState(num_states + 1)
+            self.DeclarePeriodicDiscreteUpdateEvent(
+                self._sample_period, 0.0, self._store_solution)
+            self.DeclareInitializationDiscreteUpdateEvent(self._start_at_context_time)
+            self._propagator_h = self._propagator(self._sample_period)
+            # (e, ė, ë) at the context's time, for the three outputs and the
+            # event.
+            self._deviation_cache = self.DeclareCacheEntry(
+                description="closed-form deviation e, ė, ë at the context time",
+                value_producer=ValueProducer(
+                    allocate=lambda: AbstractValue.Make(object()),
+                    calc=lambda context, value: value.set_value(
+                        self._sampled_deviation(context)),
+                ),
+                prerequisites_of_calc={
+                    self.discrete_state_ticket(self._held_index), self.time_ticket(),
+                } | tau_ticket,
+            )
+            state = {self._deviation_cache.ticket()}
+            tickets = {"q_r": qd | state, "v_r": vd | state, "a_r": ad | state}
+        else:
+            if num_states:
+                self.DeclareContinuousState(num_states)
+            xc = {self.xc_ticket()} if num_states else set()
+            # The K form's q_r depends on τ̂_ext; the CK form's v_r and a_r do.
+            tickets = {
+                "q_r": qd | xc | (tau_ticket if self._form == "K" else set()),
+                "v_r": vd | xc | (tau_ticket if self._form == "CK" else set()),
+                "a_r": ad | xc | (tau_ticket if self._form != "K" else set()),
+            }
+        self.DeclareVectorOutputPort("q_r", n, self._calc_q_r,
+                                     prerequisites_of_calc=tickets["q_r"])
+        self.DeclareVectorOutputPort("v_r", n, self._calc_v_r,
+                                     prerequisites_of_calc=tickets["v_r"])
+        self.DeclareVectorOutputPort("a_r", n, self._calc_a_r,
+                                     prerequisites_of_calc=tickets["a_r"])
 
     @property
     def form(self) -> str:
         return self._form
+
+    @property
+    def sample_period(self) -> float:
+        """h [s]; 0 in continuous time (and always for the K form, which has
+        no state)."""
+        return self._sample_period
 
     def deviation(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Returns (e, ė, ë) = q_r − q_d and its first two derivatives."""
@@ -113,29 +163,106 @@ class JointAdmittance(LeafSystem):
         if self._form == "K":
             e = self._tau.Eval(context) / self._K_d
             return e, np.zeros(n), np.zeros(n)
-        x = context.get_continuous_state_vector().CopyToVector()
+        if self._sample_period > 0:
+            return self._deviation_cache.Eval(context)
+        return self._deviation_from(self._state(context), self._tau.Eval(context))
+
+    def _deviation_from(self, x: np.ndarray, tau: np.ndarray
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(e, ė, ë) from the model's state x ([e, ė] or e) under τ̂ = tau."""
+        n = self._n
         if self._form == "CK":
             e = x
-            tau = self._tau.Eval(context)
             e_dot = (tau - self._K_d * e) / self._C_d
             return e, e_dot, -self._K_d * e_dot / self._C_d
         e, e_dot = x[:n], x[n:]
-        tau = self._tau.Eval(context)
         e_ddot = (tau - self._C_d * e_dot - self._K_d * e) / self._M_d
         return e, e_dot, e_ddot
+
+    def _propagator(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """(Φ, Γ) of the closed-form solution over dt ≥ 0 (module docstring):
+        x(t_k + dt) = Φ x(t_k) + Γ τ̂ per joint, with Φ [n, 2, 2] and Γ [n, 2]
+        for MCK, or Φ, Γ [n] for CK."""
+        if self._form == "CK":
+            decay = np.exp(-(self._K_d / self._C_d) * dt)
+            return decay, (1.0 - decay) / self._K_d
+        k, c = self._K_d / self._M_d, self._C_d / self._M_d
+        # exp(A dt) = e^{s dt} [f I + g (A − s I)] with s = −c/2 the mean of
+        # A's eigenvalues s ± d, d² = c²/4 − k: f = cosh(d dt), g = sinh(d dt)/d
+        # (cos and sin/ω for d = iω).
+        s = -0.5 * c
+        d2 = s * s - k
+        w = np.sqrt(np.abs(d2))
+        wt = w * dt
+        small = wt < 1e-4
+        safe_w = np.where(small, 1.0, w)
+        f = np.where(d2 > 0, np.cosh(wt), np.cos(wt))
+        g = np.where(d2 > 0, np.sinh(wt), np.sin(wt)) / safe_w
+        # Near d = 0: cosh/cos ≈ 1 + d²dt²/2, sinh/d ≈ dt (1 + d²dt²/6).
+        f = np.where(small, 1.0 + 0.5 * d2 * dt * dt, f)
+        g = np.where(small, dt * (1.0 + d2 * dt * dt / 6.0), g)
+        scale = np.exp(s * dt)
+        Phi = np.empty((self._n, 2, 2))
+        Phi[:, 0, 0] = scale * (f - s * g)
+        Phi[:, 0, 1] = scale * g
+        Phi[:, 1, 0] = -scale * k * g
+        Phi[:, 1, 1] = scale * (f - (c + s) * g)
+        # Γ = A⁻¹ (Φ − I) b, b = [0, 1/M_d], A⁻¹ = [[−c, −1], [k, 0]] / k.
+        Gamma = np.empty((self._n, 2))
+        Gamma[:, 0] = (-c * Phi[:, 0, 1] - (Phi[:, 1, 1] - 1.0)) / (k * self._M_d)
+        Gamma[:, 1] = Phi[:, 0, 1] / self._M_d
+        return Phi, Gamma
+
+    def _sampled_deviation(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        held = context.get_discrete_state(self._held_index).value()
+        x_k, t_k = held[:-1], held[-1]
+        dt = context.get_time() - t_k
+        tau = self._tau.Eval(context)
+        if dt == 0.0:
+            return self._deviation_from(x_k.copy(), tau)
+        h = self._sample_period
+        Phi, Gamma = (self._propagator_h if abs(dt - h) <= 1e-9 * h
+                      else self._propagator(dt))
+        if self._form == "CK":
+            x = Phi * x_k + Gamma * tau
+        else:
+            n = self._n
+            e, e_dot = x_k[:n], x_k[n:]
+            x = np.concatenate([
+                Phi[:, 0, 0] * e + Phi[:, 0, 1] * e_dot + Gamma[:, 0] * tau,
+                Phi[:, 1, 0] * e + Phi[:, 1, 1] * e_dot + Gamma[:, 1] * tau,
+            ])
+        return self._deviation_from(x, tau)
+
+    def _store_solution(self, context, discrete_state) -> None:
+        e, e_dot, _ = self._deviation_cache.Eval(context)
+        held = discrete_state.get_mutable_value(self._held_index)
+        held[: self._n] = e
+        if self._form == "MCK":
+            held[self._n: 2 * self._n] = e_dot
+        held[-1] = context.get_time()
+
+    def _start_at_context_time(self, context, discrete_state) -> None:
+        # The held state stays; its time becomes the start time.
+        held = discrete_state.get_mutable_value(self._held_index)
+        held[-1] = context.get_time()
 
     def _state(self, context) -> np.ndarray:
         return context.get_continuous_state_vector().CopyToVector()
 
     def _calc_q_r(self, context, output) -> None:
-        if self._form == "K":
+        if self._sample_period > 0:
+            e = self._deviation_cache.Eval(context)[0]
+        elif self._form == "K":
             e = self._tau.Eval(context) / self._K_d
         else:
             e = self._state(context)[: self._n]
         output.SetFromVector(self._q_d.Eval(context) + e)
 
     def _calc_v_r(self, context, output) -> None:
-        if self._form == "K":
+        if self._sample_period > 0:
+            e_dot = self._deviation_cache.Eval(context)[1]
+        elif self._form == "K":
             e_dot = np.zeros(self._n)
         elif self._form == "CK":
             e_dot = (self._tau.Eval(context) - self._K_d * self._state(context)) / self._C_d
@@ -147,7 +274,7 @@ class JointAdmittance(LeafSystem):
         output.SetFromVector(self._a_d.Eval(context) + self.deviation(context)[2])
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
-        if self._form == "K":
+        if self._form == "K" or self._sample_period > 0:
             return
         e, e_dot, e_ddot = self.deviation(context)
         if self._form == "CK":

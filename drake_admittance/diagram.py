@@ -28,8 +28,9 @@ only the inputs it needs among those listed.
 With ``control_period`` h > 0 (the sampled-data model of Baxter's 1 kHz
 loop) the controller, the momentum observer, the robot-side gravity
 compensation and the task-space wrench estimate sample at t_k = k h and hold
-between samples (see ``controller_base``); a custom controller that is not a
-ControllerBase gets a zero-order hold on its ``tau`` instead.
+between samples (see ``controller_base``), and the joint admittance, whose
+τ̂_ext is then held, is solved in closed form per period; a custom controller
+that is not a ControllerBase gets a zero-order hold on its ``tau`` instead.
 """
 
 from __future__ import annotations
@@ -278,6 +279,13 @@ def build_diagram(config: DiagramConfig, custom: dict[str, LeafSystem] | None = 
             nominal, config.observer, sample_period=config.control_period))
     else:
         observer = None
+    # The joint admittance is solved per period in closed form when τ̂_ext
+    # is held over the control period: the sampled observer's estimate, or
+    # none.
+    estimate_is_held = config.control_period > 0 and (
+        (isinstance(observer, MomentumObserver) and "observer" not in custom)
+        or config.observer is None
+    )
     if observer is not None:
         _connect_optional(builder, state_port, observer, "x")
         observer_torque = (
@@ -301,7 +309,9 @@ def build_diagram(config: DiagramConfig, custom: dict[str, LeafSystem] | None = 
             nominal.plant, spec.end_frame, config.admittance, limits,
             sample_period=config.control_period))
     elif config.admittance is not None and not tracks_desired:
-        admittance = add("admittance", JointAdmittance(n, config.admittance))
+        admittance = add("admittance", JointAdmittance(
+            n, config.admittance,
+            sample_period=config.control_period if estimate_is_held else 0.0))
     else:
         admittance = None
     if admittance is not None:

@@ -7,8 +7,9 @@ from pydrake.systems.framework import LeafSystem
 
 from drake_admittance.adaptive_impedance import AdaptiveImpedanceConfig
 from drake_admittance.adaptive_nn_controller import AdaptiveNNConfig, AdaptiveNNController
+from drake_admittance.admittance import AdmittanceConfig, JointAdmittance
 from drake_admittance.computed_torque import ComputedTorqueConfig
-from drake_admittance.diagram import DiagramConfig, build_diagram
+from drake_admittance.diagram import DiagramConfig, GroundTruthObserver, build_diagram
 from drake_admittance.gravity_compensation import GravityCompensation
 from drake_admittance.momentum_observer import MomentumObserver, MomentumObserverConfig
 from drake_admittance.pd_gravity import PdGravityConfig
@@ -130,6 +131,102 @@ def test_sampled_observer_integrates_the_past_period_and_holds_the_residual(baxt
     obs.GetInputPort("x").FixValue(context, x_1 + 0.1)
     context.SetTime(1.5 * H)
     np.testing.assert_allclose(obs.GetOutputPort("tau_ext_hat").Eval(context), r_1, atol=1e-12)
+
+
+# An over-damped, a critically damped and an under-damped joint.
+ADMITTANCE = {"M_d": [1.0, 1.0, 5.0], "C_d": [10.0, 4.0, 10.0], "K_d": [4.0, 4.0, 20.0]}
+
+
+def continuous_admittance_solution(form, x_0, tau, dt):
+    """The continuous JointAdmittance's outputs after dt under a constant τ̂,
+    integrated at tight accuracy."""
+    from pydrake.systems.analysis import Simulator
+
+    system = JointAdmittance(3, AdmittanceConfig(form=form, **ADMITTANCE))
+    context = system.CreateDefaultContext()
+    fix(system, context, {"q_d": np.zeros(3), "v_d": np.zeros(3), "a_d": np.zeros(3),
+                          "tau_ext_hat": tau})
+    context.SetContinuousState(x_0)
+    simulator = Simulator(system, context)
+    simulator.get_mutable_integrator().set_target_accuracy(1e-12)
+    simulator.AdvanceTo(dt)
+    return [system.GetOutputPort(k).Eval(context) for k in ("q_r", "v_r", "a_r")]
+
+
+@pytest.mark.parametrize("form", ["MCK", "CK"])
+@pytest.mark.parametrize("dt", [0.0, H, 0.37])
+def test_sampled_admittance_is_the_closed_form_solution(form, dt):
+    # From the held state [x_k, t_k], the outputs at t_k + dt are the exact
+    # solution under the present (held) τ̂: here against the continuous model.
+    system = JointAdmittance(3, AdmittanceConfig(form=form, **ADMITTANCE), sample_period=H)
+    context = system.CreateDefaultContext()
+    assert context.num_continuous_states() == 0
+    q_d, v_d, a_d, tau = RNG.normal(size=(4, 3))
+    fix(system, context, {"q_d": q_d, "v_d": v_d, "a_d": a_d, "tau_ext_hat": tau})
+    x_k = RNG.normal(size=6 if form == "MCK" else 3)
+    t_k = 2.0
+    context.SetDiscreteState(np.concatenate([x_k, [t_k]]))
+    context.SetTime(t_k + dt)
+    expected = continuous_admittance_solution(form, x_k, tau, dt)
+    for name, offset, value in zip(("q_r", "v_r", "a_r"), (q_d, v_d, a_d), expected,
+                                   strict=True):
+        np.testing.assert_allclose(system.GetOutputPort(name).Eval(context) - offset, value,
+                                   rtol=1e-9, atol=1e-11, err_msg=name)
+    # The sampling event stores the solution at its time.
+    apply_sample(system, context)
+    held = context.get_discrete_state_vector().CopyToVector()
+    np.testing.assert_allclose(held[-1], t_k + dt)
+    np.testing.assert_allclose(held[:3], expected[0], rtol=1e-9, atol=1e-11)
+    if form == "MCK":
+        np.testing.assert_allclose(held[3:6], expected[1], rtol=1e-9, atol=1e-11)
+
+
+def test_sampled_admittance_equals_the_continuous_one_under_a_held_input():
+    # Both fed one sine held by a zero-order hold at h, over many periods and
+    # from a start time that is not zero.
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource, Sine, ZeroOrderHold
+
+    builder = DiagramBuilder()
+    sine = builder.AddSystem(Sine(np.array([3.0, -2.0, 5.0]), np.array([7.0, 11.0, 3.0]),
+                                  np.zeros(3), 3))
+    hold = builder.AddSystem(ZeroOrderHold(H, 3))
+    builder.Connect(sine.get_output_port(0), hold.get_input_port())
+    zero = builder.AddSystem(ConstantVectorSource(np.zeros(3)))
+    pair = []
+    for period in (H, 0.0):
+        system = builder.AddSystem(JointAdmittance(
+            3, AdmittanceConfig(**ADMITTANCE), sample_period=period))
+        for name in ("q_d", "v_d", "a_d"):
+            builder.Connect(zero.get_output_port(), system.GetInputPort(name))
+        builder.Connect(hold.get_output_port(), system.GetInputPort("tau_ext_hat"))
+        pair.append(system)
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    context.SetTime(0.5)
+    simulator = Simulator(diagram, context)
+    simulator.get_mutable_integrator().set_target_accuracy(1e-10)
+    simulator.Initialize()
+    q_r = {}
+    for t in (0.5 + 0.2345, 1.5):
+        simulator.AdvanceTo(t)
+        q_r[t] = [s.GetOutputPort(k).Eval(s.GetMyContextFromRoot(context))
+                  for s in pair for k in ("q_r", "v_r", "a_r")]
+        assert np.abs(q_r[t][0]).max() > 1e-2
+        np.testing.assert_allclose(q_r[t][:3], q_r[t][3:], rtol=1e-7, atol=1e-9)
+
+
+def test_diagram_solves_the_admittance_in_closed_form_when_the_estimate_is_held():
+    base = {"plant": PlantConfig(robot="planar"), "gravity_compensation": False,
+            "control_period": H, "admittance": AdmittanceConfig()}
+    held = build_diagram(DiagramConfig(**base)).systems["admittance"]
+    assert held.sample_period == H
+    assert held.CreateDefaultContext().num_continuous_states() == 0
+    live = build_diagram(DiagramConfig(**base, observer=GroundTruthObserver()))
+    assert live.systems["admittance"].sample_period == 0.0
+    continuous = build_diagram(DiagramConfig(**{**base, "control_period": 0.0}))
+    assert continuous.systems["admittance"].sample_period == 0.0
 
 
 def test_sampled_gravity_compensation_holds_gravity(baxter_model):
