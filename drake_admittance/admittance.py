@@ -114,9 +114,11 @@ class JointAdmittance(LeafSystem):
             self.DeclarePeriodicDiscreteUpdateEvent(
                 self._sample_period, 0.0, self._store_solution)
             self.DeclareInitializationDiscreteUpdateEvent(self._start_at_context_time)
-            self._propagator_h = self._propagator(self._sample_period)
-            # (e, ė, ë) at the context's time, for the three outputs and the
-            # event.
+            # [e, ė, ë] at the context's time, for the three outputs and the
+            # event: one product of a solution matrix (over 0 and h, the usual
+            # cases, precomputed) with the held state and τ̂.
+            self._solution_h = self._solution_matrix(self._sample_period)
+            self._solution_0 = self._solution_matrix(0.0)
             self._deviation_cache = self.DeclareCacheEntry(
                 description="closed-form deviation e, ė, ë at the context time",
                 value_producer=ValueProducer(
@@ -164,7 +166,7 @@ class JointAdmittance(LeafSystem):
             e = self._tau.Eval(context) / self._K_d
             return e, np.zeros(n), np.zeros(n)
         if self._sample_period > 0:
-            return self._deviation_cache.Eval(context)
+            return tuple(self._deviation_cache.Eval(context).reshape(3, n))
         return self._deviation_from(self._state(context), self._tau.Eval(context))
 
     def _deviation_from(self, x: np.ndarray, tau: np.ndarray
@@ -213,33 +215,40 @@ class JointAdmittance(LeafSystem):
         Gamma[:, 1] = Phi[:, 0, 1] / self._M_d
         return Phi, Gamma
 
-    def _sampled_deviation(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        held = context.get_discrete_state(self._held_index).value()
-        x_k, t_k = held[:-1], held[-1]
-        dt = context.get_time() - t_k
-        tau = self._tau.Eval(context)
-        if dt == 0.0:
-            return self._deviation_from(x_k.copy(), tau)
-        h = self._sample_period
-        Phi, Gamma = (self._propagator_h if abs(dt - h) <= 1e-9 * h
-                      else self._propagator(dt))
+    def _solution_matrix(self, dt: float) -> np.ndarray:
+        """P(dt) [3n, s + n] with [e, ė, ë](t_k + dt) = P(dt) [x_k, τ̂] for the
+        state x_k (s entries) held at t_k and a constant τ̂."""
+        n = self._n
+        K, C = self._K_d, self._C_d
+        Phi, Gamma = self._propagator(dt)
         if self._form == "CK":
-            x = Phi * x_k + Gamma * tau
+            e = np.hstack([np.diag(Phi), np.diag(Gamma)])
+            e_dot = (np.hstack([np.zeros((n, n)), np.eye(n)]) - K[:, None] * e) / C[:, None]
+            return np.vstack([e, e_dot, -(K / C)[:, None] * e_dot])
+        e = np.hstack([np.diag(Phi[:, 0, 0]), np.diag(Phi[:, 0, 1]), np.diag(Gamma[:, 0])])
+        e_dot = np.hstack([np.diag(Phi[:, 1, 0]), np.diag(Phi[:, 1, 1]), np.diag(Gamma[:, 1])])
+        tau = np.hstack([np.zeros((n, 2 * n)), np.eye(n)])
+        e_ddot = (tau - C[:, None] * e_dot - K[:, None] * e) / self._M_d[:, None]
+        return np.vstack([e, e_dot, e_ddot])
+
+    def _sampled_deviation(self, context) -> np.ndarray:
+        held = context.get_discrete_state(self._held_index).value()
+        dt = context.get_time() - held[-1]
+        h = self._sample_period
+        if abs(dt - h) <= 1e-9 * h:
+            P = self._solution_h
+        elif dt == 0.0:
+            P = self._solution_0
         else:
-            n = self._n
-            e, e_dot = x_k[:n], x_k[n:]
-            x = np.concatenate([
-                Phi[:, 0, 0] * e + Phi[:, 0, 1] * e_dot + Gamma[:, 0] * tau,
-                Phi[:, 1, 0] * e + Phi[:, 1, 1] * e_dot + Gamma[:, 1] * tau,
-            ])
-        return self._deviation_from(x, tau)
+            P = self._solution_matrix(dt)
+        y = np.empty(P.shape[1])
+        y[:-self._n] = held[:-1]
+        y[-self._n:] = self._tau.Eval(context)
+        return P @ y
 
     def _store_solution(self, context, discrete_state) -> None:
-        e, e_dot, _ = self._deviation_cache.Eval(context)
         held = discrete_state.get_mutable_value(self._held_index)
-        held[: self._n] = e
-        if self._form == "MCK":
-            held[self._n: 2 * self._n] = e_dot
+        held[:-1] = self._deviation_cache.Eval(context)[: self._num_states]
         held[-1] = context.get_time()
 
     def _start_at_context_time(self, context, discrete_state) -> None:
@@ -252,7 +261,7 @@ class JointAdmittance(LeafSystem):
 
     def _calc_q_r(self, context, output) -> None:
         if self._sample_period > 0:
-            e = self._deviation_cache.Eval(context)[0]
+            e = self._deviation_cache.Eval(context)[: self._n]
         elif self._form == "K":
             e = self._tau.Eval(context) / self._K_d
         else:
@@ -261,7 +270,7 @@ class JointAdmittance(LeafSystem):
 
     def _calc_v_r(self, context, output) -> None:
         if self._sample_period > 0:
-            e_dot = self._deviation_cache.Eval(context)[1]
+            e_dot = self._deviation_cache.Eval(context)[self._n: 2 * self._n]
         elif self._form == "K":
             e_dot = np.zeros(self._n)
         elif self._form == "CK":
@@ -271,7 +280,11 @@ class JointAdmittance(LeafSystem):
         output.SetFromVector(self._v_d.Eval(context) + e_dot)
 
     def _calc_a_r(self, context, output) -> None:
-        output.SetFromVector(self._a_d.Eval(context) + self.deviation(context)[2])
+        if self._sample_period > 0:
+            e_ddot = self._deviation_cache.Eval(context)[2 * self._n:]
+        else:
+            e_ddot = self.deviation(context)[2]
+        output.SetFromVector(self._a_d.Eval(context) + e_ddot)
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
         if self._form == "K" or self._sample_period > 0:
