@@ -110,19 +110,18 @@ class MomentumObserver(LeafSystem):
             estimate_prerequisites = {self.discrete_state_ticket(self._held_index)}
         else:
             self.DeclareContinuousState(n)
-            # p(x) and g(x), computed once per plant state for the output
-            # r = K_p (p − p̂) and the derivatives.
-            self._terms_cache = self.DeclareCacheEntry(
-                description="momentum p and model terms g at the plant state",
-                value_producer=ValueProducer(
-                    allocate=lambda: AbstractValue.Make(object()),
-                    calc=lambda context, value: value.set_value(
-                        self._momentum_and_model_terms(self._x.Eval(context))),
-                ),
-                prerequisites_of_calc={self.input_port_ticket(self._x.get_index())},
-            )
             estimate_prerequisites = {self.input_port_ticket(self._x.get_index()),
                                       self.xc_ticket()}
+            # g(x) and r = K_p (p(x) − p̂), computed once per plant and
+            # observer state for the output and the derivatives.
+            self._terms_cache = self.DeclareCacheEntry(
+                description="model terms g and residual r at the plant and observer state",
+                value_producer=ValueProducer(
+                    allocate=lambda: AbstractValue.Make(object()),
+                    calc=lambda context, value: value.set_value(self._terms(context)),
+                ),
+                prerequisites_of_calc=estimate_prerequisites,
+            )
         self.DeclareVectorOutputPort(
             "tau_ext_hat", n, self._calc_estimate,
             prerequisites_of_calc=estimate_prerequisites,
@@ -186,20 +185,20 @@ class MomentumObserver(LeafSystem):
         else:
             context.SetContinuousState(p0)
 
-    def _residual(self, context) -> np.ndarray:
-        p = self._terms_cache.Eval(context)[0]
-        return self._K_p * (p - context.get_continuous_state_vector().CopyToVector())
+    def _terms(self, context) -> tuple[np.ndarray, np.ndarray]:
+        """(g(x), r = K_p (p(x) − p̂)) at this context (continuous time)."""
+        p, g = self._momentum_and_model_terms(self._x.Eval(context))
+        return g, self._K_p * (p - context.get_continuous_state_vector().value())
 
     def _calc_estimate(self, context, output) -> None:
         if self._sample_period > 0:
             n = self._n
             output.SetFromVector(context.get_discrete_state(self._held_index).value()[3 * n:4 * n])
         else:
-            output.SetFromVector(self._residual(context))
+            output.SetFromVector(self._terms_cache.Eval(context)[1])
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
         if self._sample_period > 0:
             return  # no continuous state
-        p_hat_dot = (self._tau.Eval(context) + self._terms_cache.Eval(context)[1]
-                     + self._residual(context))
-        derivatives.get_mutable_vector().SetFromVector(p_hat_dot)
+        g, r = self._terms_cache.Eval(context)
+        derivatives.get_mutable_vector().SetFromVector(self._tau.Eval(context) + g + r)

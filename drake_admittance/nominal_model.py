@@ -10,6 +10,8 @@ damping of the nominal model file.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from pydrake.autodiffutils import ExtractGradient, InitializeAutoDiff
 from pydrake.multibody.plant import MultibodyPlant
@@ -82,7 +84,7 @@ class NominalModel:
         plant.SetPositionsAndVelocities(context, np.concatenate([q, v]))
         p = plant.CalcMassMatrix(context) @ v
         G = -plant.CalcGravityGeneralizedForces(context)
-        speed = float(np.linalg.norm(v))
+        speed = math.sqrt(v @ v)  # ‖q̇‖, as np.linalg.norm computes it
         if speed == 0.0:
             return p, np.zeros(self.n), G
         C_v = plant.CalcBiasTerm(context)
