@@ -225,23 +225,14 @@ class AdaptiveNNController(ControllerBase):
         )
         # The errors and RBF features depend on the law's signals only (in
         # sampled-data mode: on the sample, so they are computed once per
-        # period), and so does the forcing part of the update laws; the
-        # torque adds the weights.
+        # period); the torque adds the weights, and the update laws' forcing
+        # is computed from them with each derivative (in sampled-data mode
+        # it is held with the sample).
         self._signal_terms_cache = self.DeclareCacheEntry(
             description="errors and RBF features",
             value_producer=ValueProducer(
                 allocate=lambda: AbstractValue.Make(object()),
                 calc=lambda context, value: value.set_value(self._compute_signal_terms(context)),
-            ),
-            prerequisites_of_calc=self.signal_tickets(),
-        )
-        self._forcing_cache = self.DeclareCacheEntry(
-            description="forcing term of the weight update laws",
-            value_producer=ValueProducer(
-                allocate=lambda: AbstractValue.Make(object()),
-                calc=lambda context, value: value.set_value(
-                    self._forcing(*self._signal_terms_cache.Eval(context)[1:])
-                ),
             ),
             prerequisites_of_calc=self.signal_tickets(),
         )
@@ -349,11 +340,12 @@ class AdaptiveNNController(ControllerBase):
         output.SetFromVector(self._signal_terms_cache.Eval(context)[1])
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
+        # dŴ/dt = F − Θδ Ŵ, with F held (sampled) or written into dŴ/dt first.
         w = context.get_continuous_state_vector().value()
-        if self.sample_period > 0:
-            forcing = self.held(context)
-        else:
-            forcing = self._forcing_cache.Eval(context)
         dw = derivatives.get_mutable_vector().get_mutable_value()
-        np.multiply(self._decay, w, out=dw)
-        np.subtract(forcing, dw, out=dw)
+        decay = self._decay * w
+        if self.sample_period > 0:
+            np.subtract(self.held(context), decay, out=dw)
+        else:
+            self._forcing(*self._signal_terms_cache.Eval(context)[1:], out=dw)
+            np.subtract(dw, decay, out=dw)
