@@ -6,7 +6,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem, ValueProducer
+from pydrake.systems.primitives import Adder, Demultiplexer, LinearSystem
 
 from drake_admittance.validation import per_joint, require_nonnegative, require_positive
 
@@ -27,7 +28,7 @@ class AdmittanceConfig:
     K_d: list[float] = field(default_factory=lambda: [20.0])  # [N·m/rad]
 
 
-class JointAdmittance(LeafSystem):
+class JointAdmittance(Diagram):
     """Bends the desired trajectory q_d into the reference q_r so the arm
     yields to the estimated external torque.
 
@@ -53,30 +54,23 @@ class JointAdmittance(LeafSystem):
     - CK: state e; ė = C_d⁻¹(τ̂ − K_d e) exactly, ë = −C_d⁻¹ K_d ė.
     - K: no state; e = K_d⁻¹ τ̂, and ė = ë = 0.
 
+    Every form is linear in (state, τ̂_ext). In continuous time the model is
+    Drake's ``LinearSystem`` (subsystem ``model``) with state x ([e, ė], e or
+    none), input τ̂_ext and output [e, ė, ë] = C x + D τ̂_ext; a
+    ``Demultiplexer`` and three ``Adder`` blocks add q_d, q̇_d, q̈_d. Nothing
+    of it runs in Python during a simulation.
+
+    Sampled-data mode (``sample_period`` h > 0, for a τ̂_ext held over each
+    period, as the sampled momentum observer holds it): the ``model`` is
+    :class:`SampledAdmittanceModel`, the same model solved in closed form
+    per period (no continuous state), with the same output.
+
     Ports (n joints): inputs ``q_d`` [n, rad], ``v_d`` [n, rad/s], ``a_d``
     [n, rad/s²], ``tau_ext_hat`` [n, N·m]; outputs ``q_r`` [n, rad], ``v_r``
     [n, rad/s], ``a_r`` [n, rad/s²].
 
-    State (MCK): ``[e, ė]`` [2n]; (CK): ``e`` [n]; (K): none.
-
-    Sampled-data mode (``sample_period`` h > 0, for a τ̂_ext held over each
-    period [t_k, t_{k+1}) as the sampled momentum observer holds it): the
-    model is linear with a constant input between samples, so it is solved
-    in closed form instead of being integrated. The state is discrete,
-    ``[e_k(, ė_k), t_k]``, the model's state at the last sample; at any
-    time t ≥ t_k the outputs are the exact solution from it under the
-    input's present value (which is the one held since t_k)::
-
-        MCK:  [e; ė](t) = Φ(t − t_k) [e_k; ė_k] + Γ(t − t_k) τ̂,
-              Φ(Δ) = exp(AΔ), Γ(Δ) = A⁻¹(Φ(Δ) − I) b per joint,
-              A = [[0, 1], [−K_d/M_d, −C_d/M_d]], b = [0, 1/M_d];
-        CK:   e(t) = e^{−aΔ} e_k + (1 − e^{−aΔ}) τ̂/K_d,  a = K_d/C_d,
-
-    with ė and ë from the model as above. At t_{k+1} the event stores the
-    solution there, so the sampled model equals the continuous one fed the
-    same held τ̂_ext, with no continuous state for the integrator to carry.
-    Fed an input that varies within a period, it holds the value the input
-    has at the end of each period over that period.
+    State (MCK): ``[e, ė]`` [2n]; (CK): ``e`` [n]; (K): none; when sampled,
+    the discrete ``[x_k, t_k]`` instead (see :class:`SampledAdmittanceModel`).
     """
 
     def __init__(self, n: int, config: AdmittanceConfig, sample_period: float = 0.0):
@@ -88,66 +82,35 @@ class JointAdmittance(LeafSystem):
             )
         self._n = n
         self._form = config.form
-        self._M_d = per_joint(config.M_d, n, "admittance.M_d")
-        self._C_d = per_joint(config.C_d, n, "admittance.C_d")
-        self._K_d = per_joint(config.K_d, n, "admittance.K_d")
+        M_d = per_joint(config.M_d, n, "admittance.M_d")
+        C_d = per_joint(config.C_d, n, "admittance.C_d")
+        K_d = per_joint(config.K_d, n, "admittance.K_d")
         if self._form == "MCK":
-            require_positive(self._M_d, "admittance.M_d")
+            require_positive(M_d, "admittance.M_d")
         if self._form in ("MCK", "CK"):
-            require_positive(self._C_d, "admittance.C_d")
-        require_positive(self._K_d, "admittance.K_d")
-
-        self._q_d = self.DeclareVectorInputPort("q_d", n)
-        self._v_d = self.DeclareVectorInputPort("v_d", n)
-        self._a_d = self.DeclareVectorInputPort("a_d", n)
-        self._tau = self.DeclareVectorInputPort("tau_ext_hat", n)
+            require_positive(C_d, "admittance.C_d")
+        require_positive(K_d, "admittance.K_d")
         require_nonnegative([sample_period], "control_period")
-        num_states = {"MCK": 2 * n, "CK": n, "K": 0}[self._form]
-        self._num_states = num_states
-        self._sample_period = float(sample_period) if num_states else 0.0
-        tau_ticket = {self.input_port_ticket(self._tau.get_index())}
-        qd = {self.input_port_ticket(self._q_d.get_index())}
-        vd = {self.input_port_ticket(self._v_d.get_index())}
-        ad = {self.input_port_ticket(self._a_d.get_index())}
+        # The K form has no state: there is nothing to sample.
+        self._sample_period = float(sample_period) if self._form != "K" else 0.0
+        builder = DiagramBuilder()
         if self._sample_period > 0:
-            self._held_index = self.DeclareDiscreteState(num_states + 1)
-            self.DeclarePeriodicDiscreteUpdateEvent(
-                self._sample_period, 0.0, self._store_solution)
-            self.DeclareInitializationDiscreteUpdateEvent(self._start_at_context_time)
-            # [e, ė, ë] at the context's time, for the three outputs and the
-            # event: one product of a solution matrix (over 0 and h, the usual
-            # cases, precomputed) with the held state and τ̂.
-            self._solution_h = self._solution_matrix(self._sample_period)
-            self._solution_0 = self._solution_matrix(0.0)
-            self._deviation_cache = self.DeclareCacheEntry(
-                description="closed-form deviation e, ė, ë at the context time",
-                value_producer=ValueProducer(
-                    allocate=lambda: AbstractValue.Make(object()),
-                    calc=lambda context, value: value.set_value(
-                        self._sampled_deviation(context)),
-                ),
-                prerequisites_of_calc={
-                    self.discrete_state_ticket(self._held_index), self.time_ticket(),
-                } | tau_ticket,
-            )
-            state = {self._deviation_cache.ticket()}
-            tickets = {"q_r": qd | state, "v_r": vd | state, "a_r": ad | state}
+            model = SampledAdmittanceModel(self._form, M_d, C_d, K_d, self._sample_period)
         else:
-            if num_states:
-                self.DeclareContinuousState(num_states)
-            xc = {self.xc_ticket()} if num_states else set()
-            # The K form's q_r depends on τ̂_ext; the CK form's v_r and a_r do.
-            tickets = {
-                "q_r": qd | xc | (tau_ticket if self._form == "K" else set()),
-                "v_r": vd | xc | (tau_ticket if self._form == "CK" else set()),
-                "a_r": ad | xc | (tau_ticket if self._form != "K" else set()),
-            }
-        self.DeclareVectorOutputPort("q_r", n, self._calc_q_r,
-                                     prerequisites_of_calc=tickets["q_r"])
-        self.DeclareVectorOutputPort("v_r", n, self._calc_v_r,
-                                     prerequisites_of_calc=tickets["v_r"])
-        self.DeclareVectorOutputPort("a_r", n, self._calc_a_r,
-                                     prerequisites_of_calc=tickets["a_r"])
+            model = LinearSystem(*_state_space(self._form, M_d, C_d, K_d))
+        builder.AddNamedSystem("model", model)
+        split = builder.AddNamedSystem("split", Demultiplexer([n, n, n]))
+        builder.Connect(model.get_output_port(), split.get_input_port())
+        # r = d + e for (q_r, q_d), (q̇_r, q̇_d), (q̈_r, q̈_d) in turn.
+        pairs = (("q_d", "q_r"), ("v_d", "v_r"), ("a_d", "a_r"))
+        adders = [builder.AddNamedSystem(f"sum_{r}", Adder(2, n)) for _, r in pairs]
+        for adder, (desired, _) in zip(adders, pairs, strict=True):
+            builder.ExportInput(adder.get_input_port(0), desired)
+        builder.ExportInput(model.get_input_port(), "tau_ext_hat")
+        for k, (adder, (_, reference)) in enumerate(zip(adders, pairs, strict=True)):
+            builder.Connect(split.get_output_port(k), adder.get_input_port(1))
+            builder.ExportOutput(adder.get_output_port(), reference)
+        builder.BuildInto(self)
 
     @property
     def form(self) -> str:
@@ -155,34 +118,102 @@ class JointAdmittance(LeafSystem):
 
     @property
     def sample_period(self) -> float:
-        """h [s]; 0 in continuous time (and always for the K form, which has
-        no state)."""
+        """h [s]; 0 in continuous time (and always for the K form)."""
         return self._sample_period
 
-    def deviation(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Returns (e, ė, ë) = q_r − q_d and its first two derivatives."""
-        n = self._n
-        if self._form == "K":
-            e = self._tau.Eval(context) / self._K_d
-            return e, np.zeros(n), np.zeros(n)
-        if self._sample_period > 0:
-            return tuple(self._deviation_cache.Eval(context).reshape(3, n))
-        return self._deviation_from(self._state(context), self._tau.Eval(context))
 
-    def _deviation_from(self, x: np.ndarray, tau: np.ndarray
-                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(e, ė, ë) from the model's state x ([e, ė] or e) under τ̂ = tau."""
-        n = self._n
-        if self._form == "CK":
-            e = x
-            e_dot = (tau - self._K_d * e) / self._C_d
-            return e, e_dot, -self._K_d * e_dot / self._C_d
-        e, e_dot = x[:n], x[n:]
-        e_ddot = (tau - self._C_d * e_dot - self._K_d * e) / self._M_d
-        return e, e_dot, e_ddot
+def _state_space(form: str, M_d: np.ndarray, C_d: np.ndarray, K_d: np.ndarray):
+    """(A, B, C, D) of the admittance form with output [e, ė, ë] and input
+    τ̂_ext (see :class:`JointAdmittance`)."""
+    n = M_d.size
+    eye, zero = np.eye(n), np.zeros((n, n))
+    if form == "K":
+        # e = K_d⁻¹ τ̂, ė = ë = 0; no state.
+        return (np.zeros((0, 0)), np.zeros((0, n)), np.zeros((3 * n, 0)),
+                np.vstack([np.diag(1.0 / K_d), zero, zero]))
+    if form == "CK":
+        # ė = C_d⁻¹(τ̂ − K_d e), ë = −C_d⁻¹ K_d ė.
+        A = np.diag(-K_d / C_d)
+        B = np.diag(1.0 / C_d)
+        return A, B, np.vstack([eye, A, A @ A]), np.vstack([zero, B, A @ B])
+    # MCK: ë = M_d⁻¹(τ̂ − C_d ė − K_d e).
+    A = np.block([[zero, eye], [np.diag(-K_d / M_d), np.diag(-C_d / M_d)]])
+    B = np.vstack([zero, np.diag(1.0 / M_d)])
+    return A, B, np.vstack([np.eye(2 * n), A[n:]]), np.vstack([zero, zero, B[n:]])
+
+
+class SampledAdmittanceModel(LeafSystem):
+    """The MCK or CK admittance model of :class:`JointAdmittance` for a
+    τ̂_ext held over each period [t_k, t_{k+1}), solved in closed form.
+
+    The model is linear with a constant input between samples, so instead of
+    being integrated it is propagated exactly. The state is discrete,
+    ``[x_k, t_k]``: the model's state x ([e, ė] or e) at the last sample and
+    that sample's time. At any time t ≥ t_k the output [e, ė, ë] is the exact
+    solution from it under the input's present value (the one held since
+    t_k)::
+
+        MCK:  [e; ė](t) = Φ(t − t_k) [e_k; ė_k] + Γ(t − t_k) τ̂,
+              Φ(Δ) = exp(AΔ), Γ(Δ) = A⁻¹(Φ(Δ) − I) b per joint,
+              A = [[0, 1], [−K_d/M_d, −C_d/M_d]], b = [0, 1/M_d];
+        CK:   e(t) = e^{−aΔ} e_k + (1 − e^{−aΔ}) τ̂/K_d,  a = K_d/C_d,
+
+    with ė and ë from the model. At t_{k+1} the periodic event stores the
+    solution there (Drake evaluates it from the state before the events, so
+    τ̂ is still the value held over the period that ends), and an
+    initialization event sets t_k to the start time. The model thus equals
+    the continuous one fed the same held τ̂_ext, with nothing for the
+    integrator to carry. Fed an input that varies within a period, it holds
+    over each period the value the input has at its end.
+
+    Ports: input ``tau_ext_hat`` [n, N·m]; output ``deviation`` [e, ė, ë]
+    [3n].
+    """
+
+    def __init__(self, form: str, M_d: np.ndarray, C_d: np.ndarray, K_d: np.ndarray,
+                 sample_period: float):
+        super().__init__()
+        if form not in ("MCK", "CK"):
+            raise ValueError(f"admittance.form: a sampled model is MCK or CK, got '{form}'")
+        require_positive([sample_period], "control_period")
+        self._form = form
+        self._M_d, self._C_d, self._K_d = M_d, C_d, K_d
+        n = self._n = K_d.size
+        self._num_states = 2 * n if form == "MCK" else n
+        self._sample_period = float(sample_period)
+        self._tau = self.DeclareVectorInputPort("tau_ext_hat", n)
+        self._held_index = self.DeclareDiscreteState(self._num_states + 1)
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            self._sample_period, 0.0, self._store_solution)
+        self.DeclareInitializationDiscreteUpdateEvent(self._start_at_context_time)
+        # [e, ė, ë] = P(Δ) [x_k, τ̂]: one product with a solution matrix,
+        # precomputed for the usual Δ = h and 0; the cache serves the output
+        # and the event.
+        self._solution_h = self._solution_matrix(self._sample_period)
+        self._solution_0 = self._solution_matrix(0.0)
+        self._deviation_cache = self.DeclareCacheEntry(
+            description="closed-form [e, ė, ë] at the context time",
+            value_producer=ValueProducer(
+                allocate=lambda: AbstractValue.Make(object()),
+                calc=lambda context, value: value.set_value(self._deviation(context)),
+            ),
+            prerequisites_of_calc={
+                self.discrete_state_ticket(self._held_index), self.time_ticket(),
+                self.input_port_ticket(self._tau.get_index()),
+            },
+        )
+        self.DeclareVectorOutputPort(
+            "deviation", 3 * n,
+            lambda context, output: output.SetFromVector(self._deviation_cache.Eval(context)),
+            prerequisites_of_calc={self._deviation_cache.ticket()},
+        )
+
+    @property
+    def sample_period(self) -> float:
+        return self._sample_period
 
     def _propagator(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        """(Φ, Γ) of the closed-form solution over dt ≥ 0 (module docstring):
+        """(Φ, Γ) of the closed-form solution over dt ≥ 0 (class docstring):
         x(t_k + dt) = Φ x(t_k) + Γ τ̂ per joint, with Φ [n, 2, 2] and Γ [n, 2]
         for MCK, or Φ, Γ [n] for CK."""
         if self._form == "CK":
@@ -231,7 +262,23 @@ class JointAdmittance(LeafSystem):
         e_ddot = (tau - C[:, None] * e_dot - K[:, None] * e) / self._M_d[:, None]
         return np.vstack([e, e_dot, e_ddot])
 
-    def _sampled_deviation(self, context) -> np.ndarray:
+    def _solution_matrix(self, dt: float) -> np.ndarray:
+        """P(dt) [3n, s + n] with [e, ė, ë](t_k + dt) = P(dt) [x_k, τ̂] for the
+        state x_k (s entries) held at t_k and a constant τ̂."""
+        n = self._n
+        K, C = self._K_d, self._C_d
+        Phi, Gamma = self._propagator(dt)
+        if self._form == "CK":
+            e = np.hstack([np.diag(Phi), np.diag(Gamma)])
+            e_dot = (np.hstack([np.zeros((n, n)), np.eye(n)]) - K[:, None] * e) / C[:, None]
+            return np.vstack([e, e_dot, -(K / C)[:, None] * e_dot])
+        e = np.hstack([np.diag(Phi[:, 0, 0]), np.diag(Phi[:, 0, 1]), np.diag(Gamma[:, 0])])
+        e_dot = np.hstack([np.diag(Phi[:, 1, 0]), np.diag(Phi[:, 1, 1]), np.diag(Gamma[:, 1])])
+        tau = np.hstack([np.zeros((n, 2 * n)), np.eye(n)])
+        e_ddot = (tau - C[:, None] * e_dot - K[:, None] * e) / self._M_d[:, None]
+        return np.vstack([e, e_dot, e_ddot])
+
+    def _deviation(self, context) -> np.ndarray:
         held = context.get_discrete_state(self._held_index).value()
         dt = context.get_time() - held[-1]
         h = self._sample_period
@@ -253,44 +300,4 @@ class JointAdmittance(LeafSystem):
 
     def _start_at_context_time(self, context, discrete_state) -> None:
         # The held state stays; its time becomes the start time.
-        held = discrete_state.get_mutable_value(self._held_index)
-        held[-1] = context.get_time()
-
-    def _state(self, context) -> np.ndarray:
-        return context.get_continuous_state_vector().CopyToVector()
-
-    def _calc_q_r(self, context, output) -> None:
-        if self._sample_period > 0:
-            e = self._deviation_cache.Eval(context)[: self._n]
-        elif self._form == "K":
-            e = self._tau.Eval(context) / self._K_d
-        else:
-            e = self._state(context)[: self._n]
-        output.SetFromVector(self._q_d.Eval(context) + e)
-
-    def _calc_v_r(self, context, output) -> None:
-        if self._sample_period > 0:
-            e_dot = self._deviation_cache.Eval(context)[self._n: 2 * self._n]
-        elif self._form == "K":
-            e_dot = np.zeros(self._n)
-        elif self._form == "CK":
-            e_dot = (self._tau.Eval(context) - self._K_d * self._state(context)) / self._C_d
-        else:
-            e_dot = self._state(context)[self._n:]
-        output.SetFromVector(self._v_d.Eval(context) + e_dot)
-
-    def _calc_a_r(self, context, output) -> None:
-        if self._sample_period > 0:
-            e_ddot = self._deviation_cache.Eval(context)[2 * self._n:]
-        else:
-            e_ddot = self.deviation(context)[2]
-        output.SetFromVector(self._a_d.Eval(context) + e_ddot)
-
-    def DoCalcTimeDerivatives(self, context, derivatives) -> None:
-        if self._form == "K" or self._sample_period > 0:
-            return
-        e, e_dot, e_ddot = self.deviation(context)
-        if self._form == "CK":
-            derivatives.get_mutable_vector().SetFromVector(e_dot)
-        else:
-            derivatives.get_mutable_vector().SetFromVector(np.concatenate([e_dot, e_ddot]))
+        discrete_state.get_mutable_value(self._held_index)[-1] = context.get_time()
