@@ -10,6 +10,7 @@ the largest joint-position deviation of the benchmarked run from it.
 
     python benchmarks/run_benchmarks.py --out benchmark.json
     python benchmarks/run_benchmarks.py --only baxter_admittance --accuracy-check
+    python benchmarks/run_benchmarks.py --no-reference   # the scenarios alone
 
 Independent runs go in parallel across the cores (``--jobs``).
 """
@@ -117,7 +118,7 @@ def _scenario_run(scenario, accuracy=None) -> tuple[dict, dict]:
 
 
 def benchmark_one(args) -> dict:
-    path, name, accuracy_check, final_time = args
+    path, name, accuracy_check, final_time, reference = args
     from drake_admittance.scenario import load_scenario
 
     _, scenario = load_scenario(path, name)
@@ -131,8 +132,9 @@ def benchmark_one(args) -> dict:
            "error_control": scenario.simulator.use_error_control,
            "control_period_s": scenario.control_period}
     row["diagram"], log = _scenario_run(scenario)
-    row["cpp_reference"] = _reference_run(scenario)
-    d, c = row["diagram"]["us_per_derivative"], row["cpp_reference"]["us_per_derivative"]
+    row["cpp_reference"] = _reference_run(scenario) if reference else None
+    d = row["diagram"]["us_per_derivative"]
+    c = row["cpp_reference"]["us_per_derivative"] if reference else None
     row["derivative_cost_ratio"] = d / c if d and c else None
     if accuracy_check:
         tight, tight_log = _scenario_run(scenario, accuracy=1e-7)
@@ -149,7 +151,7 @@ def benchmark_one(args) -> dict:
 def _expected_cost(task) -> tuple:
     from drake_admittance.scenario import load_scenario
 
-    path, name, _, _ = task
+    path, name = task[:2]
     _, scenario = load_scenario(path, name)
     return (scenario.plant.obstacle is not None and scenario.plant.robot == "baxter",
             scenario.plant.robot == "baxter", scenario.final_time)
@@ -168,13 +170,17 @@ def main(argv=None) -> int:
     parser.add_argument("--final-time", type=float, default=None,
                         help="simulate every scenario to this time instead of its own "
                              "(a quick check of the script, not a benchmark)")
+    parser.add_argument("--no-reference", action="store_true",
+                        help="skip the C++ reference runs: the total wall time is then "
+                             "that of the scenarios alone")
     args = parser.parse_args(argv)
 
     tasks = []
     for path in shipped_scenario_files():
         for name in read_scenario_file(path).names:
             if not args.only or name in args.only:
-                tasks.append((str(path), name, args.accuracy_check, args.final_time))
+                tasks.append((str(path), name, args.accuracy_check, args.final_time,
+                              not args.no_reference))
     # Longest first (contact scenarios, then by length), so that the last
     # job to finish is a short one; the table keeps the files' order.
     order = sorted(range(len(tasks)), key=lambda i: _expected_cost(tasks[i]), reverse=True)
@@ -193,18 +199,19 @@ def main(argv=None) -> int:
         return f"{value:{width}.1f}" if value is not None else f"{'n/a':>{width}s}"
 
     for r in rows:
-        d, c = r["diagram"], r["cpp_reference"]
+        d, c = r["diagram"], r["cpp_reference"] or {}
         dev = r.get("max_q_deviation_rad")
         print(f"{r['scenario']:34s} {r['final_time_s']:6.1f} {1e3 * r['control_period_s']:6.1f} "
               f"{d['wall_time_s']:9.2f} "
               f"{d['real_time_factor']:7.2f} {d['steps_per_sim_s']:9.0f} "
               f"{d['derivatives_per_sim_s']:9.0f} {number(d['us_per_derivative'], 9)} "
-              f"{c['real_time_factor']:8.1f} {number(c['us_per_derivative'], 9)} "
+              f"{number(c.get('real_time_factor'), 8)} {number(c.get('us_per_derivative'), 9)} "
               f"{number(r['derivative_cost_ratio'], 6)} "
               f"{'' if dev is None else format(dev, '9.2e')}")
     scenarios = sum(r["diagram"]["wall_time_s"] for r in rows)
     print(f"total wall time {total:.1f} s with {args.jobs} parallel jobs "
-          f"(the scenarios alone: {scenarios:.1f} s of simulation, "
+          f"({'no C++ references; ' if args.no_reference else ''}"
+          f"the scenarios alone: {scenarios:.1f} s of simulation, "
           f"{scenarios / max(1, args.jobs):.1f} s per job)")
     with open(args.out, "w") as f:
         json.dump({"total_wall_time_s": total, "jobs": args.jobs,

@@ -48,3 +48,19 @@ def test_benchmark_script_reports_both_diagrams_and_the_accuracy(tmp_path):
     # A sampled Baxter run takes one step per control period.
     baxter = next(r for r in report["rows"] if r["scenario"] == "baxter_nn_tracking")
     assert abs(baxter["diagram"]["steps_per_sim_s"] - 1000) < 50
+
+
+def test_benchmark_script_without_references(tmp_path):
+    import json
+
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "run_benchmarks.py"
+    out = tmp_path / "bench.json"
+    result = subprocess.run(
+        [sys.executable, str(script), "--only", "planar_no_saturation", "--final-time", "0.2",
+         "--no-reference", "--out", str(out)],
+        capture_output=True, text=True, timeout=300, check=True,
+    )
+    row, = json.loads(out.read_text())["rows"]
+    assert row["cpp_reference"] is None and row["derivative_cost_ratio"] is None
+    assert row["diagram"]["steps_per_sim_s"] > 0
+    assert "no C++ references" in result.stdout
