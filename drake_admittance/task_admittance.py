@@ -49,6 +49,13 @@ from pydrake.multibody.inverse_kinematics import (
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem, ValueProducer
+from pydrake.systems.primitives import (
+    Adder,
+    ConstantVectorSource,
+    Demultiplexer,
+    LinearSystem,
+    Multiplexer,
+)
 
 from drake_admittance.trajectory import SinusoidTrajectory, TrajectoryConfig
 from drake_admittance.validation import per_joint, require_positive
@@ -258,7 +265,7 @@ class DesiredPose(LeafSystem):
         return motion
 
 
-class TaskSpaceAdmittance(LeafSystem):
+class TaskSpaceAdmittance(Diagram):
     """Eq. (8) at the end frame: bends x_d into x_r so the hand yields to the
     estimated wrench.
 
@@ -280,11 +287,18 @@ class TaskSpaceAdmittance(LeafSystem):
     ẍ_r = ẍ_d + ë comes from the model's own dynamics, never from numerical
     differentiation. With f̂ = 0 and a zero initial state, x_r ≡ x_d.
 
+    Built from Drake's C++ blocks, so that no Python runs in the
+    integrator's derivative evaluations: eq. (8) is a ``LinearSystem``
+    (subsystem ``model``; input f̂, output [e, ė, ë] and with ``rotational``
+    [θ, θ̇, θ̈]), and an ``Adder`` puts x_d, ẋ_d, ẍ_d on it.
+
     Ports: inputs ``x_d`` [3, m], ``xdot_d`` [3, m/s], ``xddot_d`` [3, m/s²],
     ``f_hat`` [3 or 6; force N, then moment N·m]; outputs ``x_r`` [3, m],
     ``xdot_r`` [3, m/s], ``xddot_r`` [3, m/s²], and with ``rotational``:
-    ``theta`` [3, rad], ``theta_dot`` [3, rad/s], ``theta_ddot`` [3, rad/s²].
-    Only the first 3 (or 6) entries of ``f_hat`` are used.
+    ``theta`` [3, rad], ``theta_dot`` [3, rad/s], ``theta_ddot`` [3, rad/s²];
+    ``reference``, those outputs in one vector ([x_r, ẋ_r, ẍ_r] [9], or
+    [x_r, ẋ_r, ẍ_r, θ, θ̇, θ̈] [18]). Only the first 3 (or 6) entries of
+    ``f_hat`` are used.
 
     State: ``[e, ė]`` [6], or ``[e, θ, ė, θ̇]`` [12] with ``rotational``.
     """
@@ -303,59 +317,65 @@ class TaskSpaceAdmittance(LeafSystem):
         for g, name in zip(gains, ("M_d", "C_d", "K_d"), strict=True):
             require_positive(g, f"{where}.{name}")
         self._M, self._C, self._K = gains
-        self._k = 6 if rotational else 3
-        self._rotational = rotational
-        self._x_d = self.DeclareVectorInputPort("x_d", 3)
-        self._xdot_d = self.DeclareVectorInputPort("xdot_d", 3)
-        self._xddot_d = self.DeclareVectorInputPort("xddot_d", 3)
-        self._f = self.DeclareVectorInputPort("f_hat", f_size)
-        self.DeclareContinuousState(2 * self._k)
-        xc = self.xc_ticket()
-        f = self.input_port_ticket(self._f.get_index())
-
-        def ticket(port):
-            return self.input_port_ticket(port.get_index())
-
-        self.DeclareVectorOutputPort(
-            "x_r", 3, lambda c, o: o.SetFromVector(self._x_d.Eval(c) + self._state(c)[:3]),
-            prerequisites_of_calc={ticket(self._x_d), xc})
-        self.DeclareVectorOutputPort(
-            "xdot_r", 3,
-            lambda c, o: o.SetFromVector(self._xdot_d.Eval(c) + self._state(c)[self._k:][:3]),
-            prerequisites_of_calc={ticket(self._xdot_d), xc})
-        self.DeclareVectorOutputPort(
-            "xddot_r", 3,
-            lambda c, o: o.SetFromVector(self._xddot_d.Eval(c) + self.deviation(c)[2][:3]),
-            prerequisites_of_calc={ticket(self._xddot_d), xc, f})
+        k = 6 if rotational else 3
+        self._k = k
+        builder = DiagramBuilder()
+        self._model = builder.AddNamedSystem("model", LinearSystem(
+            *admittance_state_space(self._M, self._C, self._K, f_size)))
+        desired = builder.AddNamedSystem(
+            "desired", Multiplexer([3, 3, 3] + ([9] if rotational else [])))
+        adder = builder.AddNamedSystem("add_desired", Adder(2, 3 * k))
+        split = builder.AddNamedSystem("split", Demultiplexer(3 * k, 3))
+        for i, name in enumerate(("x_d", "xdot_d", "xddot_d")):
+            builder.ExportInput(desired.get_input_port(i), name)
         if rotational:
-            self.DeclareVectorOutputPort(
-                "theta", 3, lambda c, o: o.SetFromVector(self._state(c)[3:6]),
-                prerequisites_of_calc={xc})
-            self.DeclareVectorOutputPort(
-                "theta_dot", 3, lambda c, o: o.SetFromVector(self._state(c)[9:12]),
-                prerequisites_of_calc={xc})
-            self.DeclareVectorOutputPort(
-                "theta_ddot", 3, lambda c, o: o.SetFromVector(self.deviation(c)[2][3:]),
-                prerequisites_of_calc={xc, f})
+            zeros = builder.AddNamedSystem("no_desired_rotation", ConstantVectorSource(np.zeros(9)))
+            builder.Connect(zeros.get_output_port(), desired.get_input_port(3))
+        builder.ExportInput(self._model.get_input_port(), "f_hat")
+        builder.Connect(self._model.get_output_port(), adder.get_input_port(0))
+        builder.Connect(desired.get_output_port(), adder.get_input_port(1))
+        builder.Connect(adder.get_output_port(), split.get_input_port())
+        names = ("x_r", "xdot_r", "xddot_r", "theta", "theta_dot", "theta_ddot")
+        for i in range(k):  # 3k outputs in blocks of 3: x_r, ẋ_r, ẍ_r (, θ, θ̇, θ̈)
+            builder.ExportOutput(split.get_output_port(i), names[i])
+        builder.ExportOutput(adder.get_output_port(), "reference")
+        builder.BuildInto(self)
 
     @property
     def stiffness(self) -> np.ndarray:
         return self._K.copy()
 
-    def _state(self, context) -> np.ndarray:
-        return context.get_continuous_state_vector().CopyToVector()
-
     def deviation(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(e, ė, ë), each [3] (or [6] with the rotational part)."""
-        k = self._k
-        x = self._state(context)
-        e, e_dot = x[:k], x[k:]
-        f = self._f.Eval(context)[:k]
-        return e, e_dot, (f - self._C * e_dot - self._K * e) / self._M
+        """(e, ė, ë), each [3] (or [6] with the rotational part), in this
+        system's ``context``."""
+        y = self._model.get_output_port().Eval(self.GetSubsystemContext(self._model, context))
+        blocks = y.reshape(-1, 3, 3)  # [position (, rotation)] × [e, ė, ë] × axis
+        return tuple(blocks[:, i].reshape(-1) for i in range(3))
 
-    def DoCalcTimeDerivatives(self, context, derivatives) -> None:
-        _, e_dot, e_ddot = self.deviation(context)
-        derivatives.get_mutable_vector().SetFromVector(np.concatenate([e_dot, e_ddot]))
+
+def admittance_state_space(M, C, K, f_size: int
+                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(A, B, C, D) of eq. (8) per axis, M ë + C ė + K e = f, for
+    :class:`TaskSpaceAdmittance`'s ``LinearSystem``.
+
+    ``M``, ``C``, ``K`` [k] (k = 3, or 6 with the rotational axes); state
+    [e, ė] [2k], input f [``f_size`` ≥ k, entries past k unused], output
+    [e, ė, ë] per block of 3 axes: [e, ė, ë] [9] for k = 3,
+    [e_1:3, ė_1:3, ë_1:3, e_4:6, ė_4:6, ë_4:6] [18] for k = 6.
+    """
+    M, C, K = (np.asarray(g, dtype=float) for g in (M, C, K))
+    k = M.size
+    # ë = −(K/M) e − (C/M) ė + f/M.
+    accel_state = np.hstack([np.diag(-K / M), np.diag(-C / M)])
+    accel_input = np.zeros((k, f_size))
+    accel_input[:, :k] = np.diag(1.0 / M)
+    A = np.block([[np.zeros((k, k)), np.eye(k)], [accel_state]])
+    B = np.vstack([np.zeros((k, f_size)), accel_input])
+    # Rows of [e, ė, ë] in (quantity, axis) order, regrouped by blocks of 3 axes.
+    full_C = np.vstack([np.eye(2 * k), accel_state])
+    full_D = np.vstack([np.zeros((2 * k, f_size)), accel_input])
+    order = [q * k + 3 * b + a for b in range(k // 3) for q in range(3) for a in range(3)]
+    return A, B, full_C[order], full_D[order]
 
 
 def damped_pinv(J: np.ndarray, threshold: float, max_damping: float) -> np.ndarray:

@@ -85,6 +85,36 @@ def test_derivatives_match_the_closed_form_at_a_fixed_state():
     np.testing.assert_allclose(system.GetOutputPort("xdot_r").Eval(context), 1.0 + e_dot)
 
 
+def test_rotational_outputs_match_the_closed_form_at_a_fixed_state():
+    M, C, K = np.array([2.0, 1.0, 3.0]), np.array([25.0, 10.0, 30.0]), np.array([75, 50, 100.0])
+    M_rot, C_rot, K_rot = np.array([0.1, 0.2, 0.3]), np.array([1.0, 2.0, 3.0]), np.array([5, 6, 7.])
+    system = TaskSpaceAdmittance(M, C, K, f_size=6, rotational=True, M_d_rot=M_rot,
+                                 C_d_rot=C_rot, K_d_rot=K_rot)
+    context = system.CreateDefaultContext()
+    rng = np.random.default_rng(5)
+    e, e_dot = rng.normal(size=6), rng.normal(size=6)  # [position, θ] and their rates
+    context.SetContinuousState(np.concatenate([e, e_dot]))
+    f = rng.normal(size=6)
+    x_d, xdot_d, xddot_d = rng.normal(size=(3, 3))
+    for name, value in (("x_d", x_d), ("xdot_d", xdot_d), ("xddot_d", xddot_d), ("f_hat", f)):
+        system.GetInputPort(name).FixValue(context, value)
+    all_M, all_C, all_K = (np.concatenate(g) for g in ((M, M_rot), (C, C_rot), (K, K_rot)))
+    e_ddot = (f - all_C * e_dot - all_K * e) / all_M
+    np.testing.assert_allclose(system.EvalTimeDerivatives(context).CopyToVector(),
+                               np.concatenate([e_dot, e_ddot]), rtol=1e-14, atol=1e-14)
+    expected = {"x_r": x_d + e[:3], "xdot_r": xdot_d + e_dot[:3],
+                "xddot_r": xddot_d + e_ddot[:3], "theta": e[3:], "theta_dot": e_dot[3:],
+                "theta_ddot": e_ddot[3:]}
+    for name, value in expected.items():
+        np.testing.assert_allclose(system.GetOutputPort(name).Eval(context), value,
+                                   rtol=1e-14, atol=1e-14, err_msg=name)
+    np.testing.assert_array_equal(system.GetOutputPort("reference").Eval(context), np.concatenate(
+        [system.GetOutputPort(name).Eval(context) for name in expected]))
+    deviation = system.deviation(context)
+    for got, want in zip(deviation, (e, e_dot, e_ddot), strict=True):
+        np.testing.assert_allclose(got, want, rtol=1e-14, atol=1e-14)
+
+
 def test_rotational_part_uses_the_moment():
     system = TaskSpaceAdmittance([1.0], [10.0], [100.0], f_size=6, rotational=True,
                                  M_d_rot=[0.1], C_d_rot=[1.0], K_d_rot=[5.0])
