@@ -39,7 +39,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.common.value import AbstractValue
 from pydrake.math import RotationMatrix
 from pydrake.multibody.inverse_kinematics import (
     DifferentialInverseKinematicsParameters,
@@ -48,7 +47,7 @@ from pydrake.multibody.inverse_kinematics import (
 )
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem, ValueProducer
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import (
     Adder,
     ConstantVectorSource,
@@ -180,7 +179,10 @@ class _Kinematics:
     def set(self, q, v=None) -> None:
         self.plant.SetPositions(self.context, np.asarray(q, dtype=float))
         if v is not None:
-            self.plant.SetVelocities(self.context, np.asarray(v, dtype=float))
+            self.set_velocities(v)
+
+    def set_velocities(self, v) -> None:
+        self.plant.SetVelocities(self.context, np.asarray(v, dtype=float))
 
     def pose(self) -> tuple[np.ndarray, np.ndarray]:
         X = self.frame.CalcPoseInWorld(self.context)
@@ -198,6 +200,20 @@ class _Kinematics:
         return np.concatenate([A.translational(), A.rotational()])
 
 
+def _slices(layout) -> dict[str, slice]:
+    out, start = {}, 0
+    for name, size in layout:
+        out[name] = slice(start, start + size)
+        start += size
+    return out
+
+
+# DesiredPose's ``motion`` output: the desired end-frame motion in one vector.
+MOTION_LAYOUT = (("x_d", 3), ("xdot_d", 3), ("xddot_d", 3), ("R_d", 9), ("w_d", 3), ("wdot_d", 3))
+MOTION_SLICES = _slices(MOTION_LAYOUT)
+MOTION_SIZE = sum(size for _, size in MOTION_LAYOUT)
+
+
 class DesiredPose(LeafSystem):
     """The desired end-frame motion from the desired joint trajectory.
 
@@ -206,19 +222,21 @@ class DesiredPose(LeafSystem):
         x_d = φ(q_d),  ẋ_d = J(q_d) q̇_d,  ẍ_d = J(q_d) q̈_d + J̇(q_d, q̇_d) q̇_d
 
     for the position (J̇ q̇ from Drake's bias acceleration), and likewise
-    R_d, ω_d, ω̇_d for the orientation. Computed once per context (a cache
-    entry); the model's scratch context is reused.
+    R_d, ω_d, ω̇_d for the orientation. Computed once per context (the
+    ``motion`` output, which Drake caches); the model's scratch context is
+    reused.
 
     With ``position`` (a 3-D :class:`SinusoidTrajectory`, the config's
     ``position_trajectory``) the position part comes from that Cartesian
     trajectory of time instead, x_d(t), ẋ_d(t), ẍ_d(t) exactly; the
-    orientation part still from q_d. Any source with the same output ports
-    can replace this system.
+    orientation part still from q_d. Any source with the same ``motion``
+    output can replace this system in :func:`make_task_space_admittance`.
 
     Ports (n joints): inputs ``q_d`` [n, rad], ``v_d`` [n, rad/s], ``a_d``
     [n, rad/s²]; outputs ``x_d`` [3, m], ``xdot_d`` [3, m/s], ``xddot_d``
     [3, m/s²], ``R_d`` [9] (rotation matrix, row-major), ``w_d`` [3, rad/s],
-    ``wdot_d`` [3, rad/s²], all in world. No state.
+    ``wdot_d`` [3, rad/s²], all in world, and ``motion`` [24], all of them in one vector in that
+    order (:data:`MOTION_LAYOUT`). No state.
     """
 
     def __init__(self, plant: MultibodyPlant, frame_name: str,
@@ -232,18 +250,13 @@ class DesiredPose(LeafSystem):
         if position is not None:
             tickets.add(self.time_ticket())
         self._q, self._v, self._a = ports
-        self._cache = self.DeclareCacheEntry(
-            description="desired pose",
-            value_producer=ValueProducer(
-                allocate=lambda: AbstractValue.Make(object()),
-                calc=lambda context, value: value.set_value(self._compute(context)),
-            ),
-            prerequisites_of_calc=tickets,
-        )
-        for name, size in (("x_d", 3), ("xdot_d", 3), ("xddot_d", 3), ("R_d", 9),
-                           ("w_d", 3), ("wdot_d", 3)):
+        self._motion = self.DeclareVectorOutputPort(
+            "motion", MOTION_SIZE,
+            lambda c, o: o.SetFromVector(self._compute(c)), prerequisites_of_calc=tickets)
+        for name, part in MOTION_SLICES.items():
             self.DeclareVectorOutputPort(
-                name, size, lambda c, o, name=name: o.SetFromVector(self._cache.Eval(c)[name]),
+                name, part.stop - part.start,
+                lambda c, o, part=part: o.SetFromVector(self._motion.Eval(c)[part]),
                 prerequisites_of_calc=tickets)
 
     def motion(self, q, v, a) -> dict[str, np.ndarray]:
@@ -257,12 +270,12 @@ class DesiredPose(LeafSystem):
         return {"x_d": p, "xdot_d": V[:3], "xddot_d": A[:3], "R_d": R.reshape(-1),
                 "w_d": V[3:], "wdot_d": A[3:]}
 
-    def _compute(self, context):
+    def _compute(self, context) -> np.ndarray:
         motion = self.motion(self._q.Eval(context), self._v.Eval(context), self._a.Eval(context))
         if self._position is not None:
             x, xdot, xddot = self._position.value(context.get_time())
             motion.update(x_d=x, xdot_d=xdot, xddot_d=xddot)
-        return motion
+        return np.concatenate([motion[name] for name in MOTION_SLICES])
 
 
 class TaskSpaceAdmittance(Diagram):
@@ -421,10 +434,12 @@ class DifferentialIKReference(LeafSystem):
     a_r = a_k. The outputs depend on the state and time only, never on the
     inputs (no algebraic loop).
 
-    Ports (n joints): inputs ``x_r``, ``xdot_r``, ``xddot_r`` [3], ``R_d``
-    [9], ``w_d``, ``wdot_d`` [3], ``q_d``, ``v_d``, ``a_d`` [n], and for
-    "compliant" ``theta``, ``theta_dot``, ``theta_ddot`` [3]; outputs ``q_r``
-    [n, rad], ``v_r`` [n, rad/s], ``a_r`` [n, rad/s²].
+    Ports (n joints): inputs ``reference`` [x_r, ẋ_r, ẍ_r] [9], for
+    "compliant" [x_r, ẋ_r, ẍ_r, θ, θ̇, θ̈] [18] (TaskSpaceAdmittance's
+    ``reference``), ``orientation`` [R_d (9, row-major), ω_d, ω̇_d] [15]
+    (the end of DesiredPose's ``motion``), ``desired`` [q_d, q̇_d, q̈_d]
+    [3n]; outputs ``q_r`` [n, rad], ``v_r`` [n, rad/s], ``a_r`` [n, rad/s²].
+    Each update evaluates the three inputs once.
 
     Discrete state: ``[q_k, v_k, a_k, t_k]`` [3n + 1].
     """
@@ -452,18 +467,11 @@ class DifferentialIKReference(LeafSystem):
         self.num_failures = 0
         self.num_updates = 0
 
-        def port(name, size):
-            return self.DeclareVectorInputPort(name, size)
-
-        self._in = {name: port(name, 3) for name in ("x_r", "xdot_r", "xddot_r")}
-        self._in["R_d"] = port("R_d", 9)
-        for name in ("w_d", "wdot_d"):
-            self._in[name] = port(name, 3)
-        for name in ("q_d", "v_d", "a_d"):
-            self._in[name] = port(name, n)
-        if self._mode == "compliant":
-            for name in ("theta", "theta_dot", "theta_ddot"):
-                self._in[name] = port(name, 3)
+        self._reference = self.DeclareVectorInputPort(
+            "reference", 18 if self._mode == "compliant" else 9)
+        self._orientation = self.DeclareVectorInputPort("orientation", 15)
+        self._desired = self.DeclareVectorInputPort("desired", 3 * n)
+        self._identity = np.eye(n)
         self._state_index = self.DeclareDiscreteState(3 * n + 1)
         self.DeclarePeriodicDiscreteUpdateEvent(self._h, 0.0, self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
@@ -493,45 +501,50 @@ class DifferentialIKReference(LeafSystem):
         context.SetDiscreteState(np.concatenate([q, v, a, [t]]))
 
     def _initialize(self, context, discrete_state) -> None:
-        values = np.concatenate([self._in["q_d"].Eval(context), self._in["v_d"].Eval(context),
-                                 self._in["a_d"].Eval(context), [context.get_time()]])
-        discrete_state.get_mutable_vector().SetFromVector(values)
+        discrete_state.get_mutable_vector().SetFromVector(
+            np.concatenate([self._desired.Eval(context), [context.get_time()]]))
 
-    def _targets(self, context, inputs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(R_t, ω_t, ω̇_t) of the orientation rows."""
-        R_d = inputs["R_d"].reshape(3, 3)
+    def _targets(self, reference: np.ndarray, orientation: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(R_t, ω_t, ω̇_t) of the orientation rows, from the ``reference``
+        and ``orientation`` input values."""
+        R_d = orientation[:9].reshape(3, 3)
+        w_d, wdot_d = orientation[9:12], orientation[12:15]
         if self._mode == "compliant":
-            theta = inputs["theta"]
-            return (rotation_from_vector(theta) @ R_d, inputs["w_d"] + inputs["theta_dot"],
-                    inputs["wdot_d"] + inputs["theta_ddot"])
-        return R_d, inputs["w_d"], inputs["wdot_d"]
+            theta = reference[9:12]
+            return (rotation_from_vector(theta) @ R_d, w_d + reference[12:15],
+                    wdot_d + reference[15:18])
+        return R_d, w_d, wdot_d
 
-    def step(self, q: np.ndarray, v_prev: np.ndarray, inputs: dict[str, np.ndarray]
+    def step(self, q: np.ndarray, v_prev: np.ndarray, reference: np.ndarray,
+             orientation: np.ndarray, desired: np.ndarray
              ) -> tuple[np.ndarray, np.ndarray, bool]:
-        """(v_k, a_k, solved) at q_k = ``q`` for the input values ``inputs``."""
+        """(v_k, a_k, solved) at q_k = ``q`` for the values of the
+        ``reference``, ``orientation`` and ``desired`` inputs."""
         cfg = self._config
         kin = self._kin
         n = self._n
         kin.set(q)
         p, R = kin.pose()
         J = kin.jacobian()[: self._rows]
-        V = inputs["xdot_r"] + cfg.ik_position_gain * (inputs["x_r"] - p)
-        A = inputs["xddot_r"]
+        V = reference[3:6] + cfg.ik_position_gain * (reference[:3] - p)
+        A = reference[6:9]
         if self._rows == 6:
-            R_t, w_t, wdot_t = self._targets(None, inputs)
+            R_t, w_t, wdot_t = self._targets(reference, orientation)
             V = np.concatenate([V, w_t + cfg.ik_orientation_gain * rotation_vector(R_t @ R.T)])
             A = np.concatenate([A, wdot_t])
         K = cfg.joint_centering_gain
-        nominal = inputs["q_d"] + (inputs["v_d"] / K if K > 0 else 0.0)
+        q_d, v_d, a_d = desired[:n], desired[n:2 * n], desired[2 * n:]
+        nominal = q_d + (v_d / K if K > 0 else 0.0)
         self._params.set_nominal_joint_position(nominal)
         result = DoDifferentialInverseKinematics(q, v_prev, V, J, self._params)
         solved = (result.status != DifferentialInverseKinematicsStatus.kNoSolutionFound
                   and result.joint_velocities is not None)
         v = np.asarray(result.joint_velocities, dtype=float).reshape(-1) if solved else np.zeros(n)
-        kin.set(q, v)
+        kin.set_velocities(v)  # q_k is set: its position kinematics stay cached
         bias = kin.bias()[: self._rows]
         J_pinv = damped_pinv(J, cfg.damping_threshold, cfg.max_damping)
-        a = J_pinv @ (A - bias) + (np.eye(n) - J_pinv @ J) @ inputs["a_d"]
+        a = J_pinv @ (A - bias) + (self._identity - J_pinv @ J) @ a_d
         return v, a, solved
 
     def _update(self, context, discrete_state) -> None:
@@ -539,8 +552,8 @@ class DifferentialIKReference(LeafSystem):
         s = self._state(context)
         t = context.get_time()
         q = s[:n] + (t - s[-1]) * s[n:2 * n]
-        inputs = {name: port.Eval(context) for name, port in self._in.items()}
-        v, a, solved = self.step(q, s[n:2 * n], inputs)
+        v, a, solved = self.step(q, s[n:2 * n], self._reference.Eval(context),
+                                 self._orientation.Eval(context), self._desired.Eval(context))
         self.num_updates += 1
         if not solved:
             self.num_failures += 1
@@ -574,6 +587,7 @@ def make_task_space_admittance(plant: MultibodyPlant, frame_name: str,
         position = SinusoidTrajectory(3, config.position_trajectory,
                                       f"{where}.position_trajectory")
     pose = builder.AddNamedSystem("desired_pose", DesiredPose(plant, frame_name, position))
+    n = plant.num_positions()
     rotational = config.orientation == "compliant"
     admittance = builder.AddNamedSystem("task_admittance", TaskSpaceAdmittance(
         config.M_d, config.C_d, config.K_d, f_size=3 if config.wrench == "translational" else 6,
@@ -581,24 +595,27 @@ def make_task_space_admittance(plant: MultibodyPlant, frame_name: str,
         K_d_rot=config.K_d_rot, where=where))
     ik = builder.AddNamedSystem("differential_ik",
                                 DifferentialIKReference(plant, frame_name, config, position_limits))
-    for name in ("q_d", "v_d", "a_d"):
+    # DesiredPose's motion, split in C++: [x_d, ẋ_d, ẍ_d] to the admittance,
+    # [R_d, ω_d, ω̇_d] to the IK.
+    split = builder.AddNamedSystem("split_desired_pose", Demultiplexer([3, 3, 3, 15]))
+    joint_motion = builder.AddNamedSystem("desired_joint_motion", Multiplexer([n] * 3))
+    for i, name in enumerate(("q_d", "v_d", "a_d")):
         builder.ExportInput(pose.GetInputPort(name), name)
-        builder.ConnectInput(name, ik.GetInputPort(name))
+        builder.ConnectInput(name, joint_motion.get_input_port(i))
     builder.ExportInput(wrench.GetInputPort("tau_ext_hat"), "tau_ext_hat")
     builder.ExportInput(wrench.GetInputPort("x"), "x")
     builder.Connect(wrench.GetOutputPort("f_hat"), admittance.GetInputPort("f_hat"))
-    for name in ("x_d", "xdot_d", "xddot_d"):
-        builder.Connect(pose.GetOutputPort(name), admittance.GetInputPort(name))
-    for name in ("R_d", "w_d", "wdot_d"):
-        builder.Connect(pose.GetOutputPort(name), ik.GetInputPort(name))
-    for name in ("x_r", "xdot_r", "xddot_r") + (
-            ("theta", "theta_dot", "theta_ddot") if rotational else ()):
-        builder.Connect(admittance.GetOutputPort(name), ik.GetInputPort(name))
+    builder.Connect(pose.GetOutputPort("motion"), split.get_input_port())
+    for i, name in enumerate(("x_d", "xdot_d", "xddot_d")):
+        builder.Connect(split.get_output_port(i), admittance.GetInputPort(name))
+    builder.Connect(split.get_output_port(3), ik.GetInputPort("orientation"))
+    builder.Connect(admittance.GetOutputPort("reference"), ik.GetInputPort("reference"))
+    builder.Connect(joint_motion.get_output_port(), ik.GetInputPort("desired"))
     for name in ("q_r", "v_r", "a_r"):
         builder.ExportOutput(ik.GetOutputPort(name), name)
     builder.ExportOutput(wrench.GetOutputPort("f_hat"), "f_hat")
     builder.ExportOutput(admittance.GetOutputPort("x_r"), "x_r")
-    builder.ExportOutput(pose.GetOutputPort("x_d"), "x_d")
+    builder.ExportOutput(split.get_output_port(0), "x_d")
     builder.ExportOutput(wrench.GetOutputPort("sigma_min"), "sigma_min")
     diagram = builder.Build()
     diagram.set_name("task_space_admittance")

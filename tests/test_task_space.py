@@ -214,9 +214,9 @@ def _ik_alone(plant, config, q_d, x_r):
     ik = DifferentialIKReference(plant, FRAME, config)
     context = ik.CreateDefaultContext()
     _, R_d = fk(plant, q_d)
-    values = {"x_r": x_r, "xdot_r": np.zeros(3), "xddot_r": np.zeros(3),
-              "R_d": R_d.reshape(-1), "w_d": np.zeros(3), "wdot_d": np.zeros(3),
-              "q_d": q_d, "v_d": np.zeros(7), "a_d": np.zeros(7)}
+    values = {"reference": np.concatenate([x_r, np.zeros(6)]),
+              "orientation": np.concatenate([R_d.reshape(-1), np.zeros(6)]),
+              "desired": np.concatenate([q_d, np.zeros(14)])}
     for name, value in values.items():
         ik.GetInputPort(name).FixValue(context, value)
     simulator = Simulator(ik, context)
@@ -244,6 +244,57 @@ def test_ik_reproduces_a_small_cartesian_displacement(plant, orientation):
         assert np.linalg.norm(rotation_vector(R @ R0.T)) < 1e-6
     # At rest, v_r = 0 and a_r = 0.
     assert np.max(np.abs(ik.GetOutputPort("v_r").Eval(context))) < 1e-6
+
+
+def test_compliant_ik_tracks_the_deviated_orientation(plant):
+    """With orientation "compliant" the IK's target is R_t = exp([θ]×) R_d,
+    θ the last part of the ``reference`` input."""
+    from drake_admittance.task_admittance import rotation_from_vector
+
+    config = TaskSpaceAdmittanceConfig(orientation="compliant", wrench="full")
+    p0, R0 = fk(plant, Q0)
+    theta = np.array([0.01, -0.02, 0.015])
+    ik = DifferentialIKReference(plant, FRAME, config)
+    context = ik.CreateDefaultContext()
+    ik.GetInputPort("reference").FixValue(
+        context, np.concatenate([p0, np.zeros(6), theta, np.zeros(6)]))
+    ik.GetInputPort("orientation").FixValue(context, np.concatenate([R0.reshape(-1),
+                                                                     np.zeros(6)]))
+    ik.GetInputPort("desired").FixValue(context, np.concatenate([Q0, np.zeros(14)]))
+    simulator = Simulator(ik, context)
+    simulator.Initialize()
+    simulator.AdvanceTo(1.5)
+    p, R = fk(plant, ik.GetOutputPort("q_r").Eval(context))
+    np.testing.assert_allclose(p, p0, atol=1e-7)
+    target = rotation_from_vector(theta) @ R0
+    assert np.linalg.norm(rotation_vector(R @ target.T)) < 1e-6
+    assert ik.num_failures == 0
+
+
+def test_compliant_chain_turns_the_reference_under_a_moment(plant):
+    """The whole chain, orientation "compliant": a constant moment about z at
+    the hand turns θ and with it the IK's reference, not its position."""
+    config = TaskSpaceAdmittanceConfig(orientation="compliant", wrench="full")
+    chain = make_task_space_admittance(plant, FRAME, config)
+    context = chain.CreateDefaultContext()
+    for name in ("v_d", "a_d"):
+        chain.GetInputPort(name).FixValue(context, np.zeros(7))
+    chain.GetInputPort("q_d").FixValue(context, Q0)
+    chain.GetInputPort("x").FixValue(context, np.concatenate([Q0, np.zeros(7)]))
+    J = WrenchEstimator(plant, FRAME, "full").jacobian(Q0)
+    moment = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.05])
+    chain.GetInputPort("tau_ext_hat").FixValue(context, J.T @ moment)
+    simulator = Simulator(chain, context)
+    simulator.Initialize()
+    simulator.AdvanceTo(3.0)
+    admittance = chain.GetSubsystemByName("task_admittance")
+    theta = admittance.GetOutputPort("theta").Eval(chain.GetSubsystemContext(admittance, context))
+    np.testing.assert_allclose(theta, moment[3:] / 5.0, atol=2e-4)  # K_d,rot = 5 N·m/rad
+    p0, R0 = fk(plant, Q0)
+    p, R = fk(plant, chain.GetOutputPort("q_r").Eval(context))
+    np.testing.assert_allclose(chain.GetOutputPort("x_r").Eval(context), p0, atol=1e-9)
+    np.testing.assert_allclose(p, p0, atol=1e-5)
+    np.testing.assert_allclose(rotation_vector(R @ R0.T), theta, atol=1e-5)
 
 
 def test_posture_does_not_drift_over_10s_of_zero_wrench(plant):
