@@ -235,8 +235,8 @@ class DesiredPose(LeafSystem):
     Ports (n joints): inputs ``q_d`` [n, rad], ``v_d`` [n, rad/s], ``a_d``
     [n, rad/s²]; outputs ``x_d`` [3, m], ``xdot_d`` [3, m/s], ``xddot_d``
     [3, m/s²], ``R_d`` [9] (rotation matrix, row-major), ``w_d`` [3, rad/s],
-    ``wdot_d`` [3, rad/s²], all in world, and ``motion`` [24], all of them in one vector in that
-    order (:data:`MOTION_LAYOUT`). No state.
+    ``wdot_d`` [3, rad/s²], all in world, and ``motion`` [24], all of them
+    in one vector in that order (:data:`MOTION_LAYOUT`). No state.
     """
 
     def __init__(self, plant: MultibodyPlant, frame_name: str,
