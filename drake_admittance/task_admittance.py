@@ -39,7 +39,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.common.value import AbstractValue
 from pydrake.math import RotationMatrix
 from pydrake.multibody.inverse_kinematics import (
     DifferentialInverseKinematicsParameters,
@@ -48,7 +47,14 @@ from pydrake.multibody.inverse_kinematics import (
 )
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem, ValueProducer
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import (
+    Adder,
+    ConstantVectorSource,
+    Demultiplexer,
+    LinearSystem,
+    Multiplexer,
+)
 
 from drake_admittance.trajectory import SinusoidTrajectory, TrajectoryConfig
 from drake_admittance.validation import per_joint, require_positive
@@ -173,7 +179,10 @@ class _Kinematics:
     def set(self, q, v=None) -> None:
         self.plant.SetPositions(self.context, np.asarray(q, dtype=float))
         if v is not None:
-            self.plant.SetVelocities(self.context, np.asarray(v, dtype=float))
+            self.set_velocities(v)
+
+    def set_velocities(self, v) -> None:
+        self.plant.SetVelocities(self.context, np.asarray(v, dtype=float))
 
     def pose(self) -> tuple[np.ndarray, np.ndarray]:
         X = self.frame.CalcPoseInWorld(self.context)
@@ -191,6 +200,20 @@ class _Kinematics:
         return np.concatenate([A.translational(), A.rotational()])
 
 
+def _slices(layout) -> dict[str, slice]:
+    out, start = {}, 0
+    for name, size in layout:
+        out[name] = slice(start, start + size)
+        start += size
+    return out
+
+
+# DesiredPose's ``motion`` output: the desired end-frame motion in one vector.
+MOTION_LAYOUT = (("x_d", 3), ("xdot_d", 3), ("xddot_d", 3), ("R_d", 9), ("w_d", 3), ("wdot_d", 3))
+MOTION_SLICES = _slices(MOTION_LAYOUT)
+MOTION_SIZE = sum(size for _, size in MOTION_LAYOUT)
+
+
 class DesiredPose(LeafSystem):
     """The desired end-frame motion from the desired joint trajectory.
 
@@ -199,19 +222,21 @@ class DesiredPose(LeafSystem):
         x_d = φ(q_d),  ẋ_d = J(q_d) q̇_d,  ẍ_d = J(q_d) q̈_d + J̇(q_d, q̇_d) q̇_d
 
     for the position (J̇ q̇ from Drake's bias acceleration), and likewise
-    R_d, ω_d, ω̇_d for the orientation. Computed once per context (a cache
-    entry); the model's scratch context is reused.
+    R_d, ω_d, ω̇_d for the orientation. Computed once per context (the
+    ``motion`` output, which Drake caches); the model's scratch context is
+    reused.
 
     With ``position`` (a 3-D :class:`SinusoidTrajectory`, the config's
     ``position_trajectory``) the position part comes from that Cartesian
     trajectory of time instead, x_d(t), ẋ_d(t), ẍ_d(t) exactly; the
-    orientation part still from q_d. Any source with the same output ports
-    can replace this system.
+    orientation part still from q_d. Any source with the same ``motion``
+    output can replace this system in :func:`make_task_space_admittance`.
 
     Ports (n joints): inputs ``q_d`` [n, rad], ``v_d`` [n, rad/s], ``a_d``
     [n, rad/s²]; outputs ``x_d`` [3, m], ``xdot_d`` [3, m/s], ``xddot_d``
     [3, m/s²], ``R_d`` [9] (rotation matrix, row-major), ``w_d`` [3, rad/s],
-    ``wdot_d`` [3, rad/s²], all in world. No state.
+    ``wdot_d`` [3, rad/s²], all in world, and ``motion`` [24], all of them
+    in one vector in that order (:data:`MOTION_LAYOUT`). No state.
     """
 
     def __init__(self, plant: MultibodyPlant, frame_name: str,
@@ -225,18 +250,13 @@ class DesiredPose(LeafSystem):
         if position is not None:
             tickets.add(self.time_ticket())
         self._q, self._v, self._a = ports
-        self._cache = self.DeclareCacheEntry(
-            description="desired pose",
-            value_producer=ValueProducer(
-                allocate=lambda: AbstractValue.Make(object()),
-                calc=lambda context, value: value.set_value(self._compute(context)),
-            ),
-            prerequisites_of_calc=tickets,
-        )
-        for name, size in (("x_d", 3), ("xdot_d", 3), ("xddot_d", 3), ("R_d", 9),
-                           ("w_d", 3), ("wdot_d", 3)):
+        self._motion = self.DeclareVectorOutputPort(
+            "motion", MOTION_SIZE,
+            lambda c, o: o.SetFromVector(self._compute(c)), prerequisites_of_calc=tickets)
+        for name, part in MOTION_SLICES.items():
             self.DeclareVectorOutputPort(
-                name, size, lambda c, o, name=name: o.SetFromVector(self._cache.Eval(c)[name]),
+                name, part.stop - part.start,
+                lambda c, o, part=part: o.SetFromVector(self._motion.Eval(c)[part]),
                 prerequisites_of_calc=tickets)
 
     def motion(self, q, v, a) -> dict[str, np.ndarray]:
@@ -250,15 +270,15 @@ class DesiredPose(LeafSystem):
         return {"x_d": p, "xdot_d": V[:3], "xddot_d": A[:3], "R_d": R.reshape(-1),
                 "w_d": V[3:], "wdot_d": A[3:]}
 
-    def _compute(self, context):
+    def _compute(self, context) -> np.ndarray:
         motion = self.motion(self._q.Eval(context), self._v.Eval(context), self._a.Eval(context))
         if self._position is not None:
             x, xdot, xddot = self._position.value(context.get_time())
             motion.update(x_d=x, xdot_d=xdot, xddot_d=xddot)
-        return motion
+        return np.concatenate([motion[name] for name in MOTION_SLICES])
 
 
-class TaskSpaceAdmittance(LeafSystem):
+class TaskSpaceAdmittance(Diagram):
     """Eq. (8) at the end frame: bends x_d into x_r so the hand yields to the
     estimated wrench.
 
@@ -280,11 +300,18 @@ class TaskSpaceAdmittance(LeafSystem):
     ẍ_r = ẍ_d + ë comes from the model's own dynamics, never from numerical
     differentiation. With f̂ = 0 and a zero initial state, x_r ≡ x_d.
 
+    Built from Drake's C++ blocks, so that no Python runs in the
+    integrator's derivative evaluations: eq. (8) is a ``LinearSystem``
+    (subsystem ``model``; input f̂, output [e, ė, ë] and with ``rotational``
+    [θ, θ̇, θ̈]), and an ``Adder`` puts x_d, ẋ_d, ẍ_d on it.
+
     Ports: inputs ``x_d`` [3, m], ``xdot_d`` [3, m/s], ``xddot_d`` [3, m/s²],
     ``f_hat`` [3 or 6; force N, then moment N·m]; outputs ``x_r`` [3, m],
     ``xdot_r`` [3, m/s], ``xddot_r`` [3, m/s²], and with ``rotational``:
-    ``theta`` [3, rad], ``theta_dot`` [3, rad/s], ``theta_ddot`` [3, rad/s²].
-    Only the first 3 (or 6) entries of ``f_hat`` are used.
+    ``theta`` [3, rad], ``theta_dot`` [3, rad/s], ``theta_ddot`` [3, rad/s²];
+    ``reference``, those outputs in one vector ([x_r, ẋ_r, ẍ_r] [9], or
+    [x_r, ẋ_r, ẍ_r, θ, θ̇, θ̈] [18]). Only the first 3 (or 6) entries of
+    ``f_hat`` are used.
 
     State: ``[e, ė]`` [6], or ``[e, θ, ė, θ̇]`` [12] with ``rotational``.
     """
@@ -303,59 +330,65 @@ class TaskSpaceAdmittance(LeafSystem):
         for g, name in zip(gains, ("M_d", "C_d", "K_d"), strict=True):
             require_positive(g, f"{where}.{name}")
         self._M, self._C, self._K = gains
-        self._k = 6 if rotational else 3
-        self._rotational = rotational
-        self._x_d = self.DeclareVectorInputPort("x_d", 3)
-        self._xdot_d = self.DeclareVectorInputPort("xdot_d", 3)
-        self._xddot_d = self.DeclareVectorInputPort("xddot_d", 3)
-        self._f = self.DeclareVectorInputPort("f_hat", f_size)
-        self.DeclareContinuousState(2 * self._k)
-        xc = self.xc_ticket()
-        f = self.input_port_ticket(self._f.get_index())
-
-        def ticket(port):
-            return self.input_port_ticket(port.get_index())
-
-        self.DeclareVectorOutputPort(
-            "x_r", 3, lambda c, o: o.SetFromVector(self._x_d.Eval(c) + self._state(c)[:3]),
-            prerequisites_of_calc={ticket(self._x_d), xc})
-        self.DeclareVectorOutputPort(
-            "xdot_r", 3,
-            lambda c, o: o.SetFromVector(self._xdot_d.Eval(c) + self._state(c)[self._k:][:3]),
-            prerequisites_of_calc={ticket(self._xdot_d), xc})
-        self.DeclareVectorOutputPort(
-            "xddot_r", 3,
-            lambda c, o: o.SetFromVector(self._xddot_d.Eval(c) + self.deviation(c)[2][:3]),
-            prerequisites_of_calc={ticket(self._xddot_d), xc, f})
+        k = 6 if rotational else 3
+        self._k = k
+        builder = DiagramBuilder()
+        self._model = builder.AddNamedSystem("model", LinearSystem(
+            *admittance_state_space(self._M, self._C, self._K, f_size)))
+        desired = builder.AddNamedSystem(
+            "desired", Multiplexer([3, 3, 3] + ([9] if rotational else [])))
+        adder = builder.AddNamedSystem("add_desired", Adder(2, 3 * k))
+        split = builder.AddNamedSystem("split", Demultiplexer(3 * k, 3))
+        for i, name in enumerate(("x_d", "xdot_d", "xddot_d")):
+            builder.ExportInput(desired.get_input_port(i), name)
         if rotational:
-            self.DeclareVectorOutputPort(
-                "theta", 3, lambda c, o: o.SetFromVector(self._state(c)[3:6]),
-                prerequisites_of_calc={xc})
-            self.DeclareVectorOutputPort(
-                "theta_dot", 3, lambda c, o: o.SetFromVector(self._state(c)[9:12]),
-                prerequisites_of_calc={xc})
-            self.DeclareVectorOutputPort(
-                "theta_ddot", 3, lambda c, o: o.SetFromVector(self.deviation(c)[2][3:]),
-                prerequisites_of_calc={xc, f})
+            zeros = builder.AddNamedSystem("no_desired_rotation", ConstantVectorSource(np.zeros(9)))
+            builder.Connect(zeros.get_output_port(), desired.get_input_port(3))
+        builder.ExportInput(self._model.get_input_port(), "f_hat")
+        builder.Connect(self._model.get_output_port(), adder.get_input_port(0))
+        builder.Connect(desired.get_output_port(), adder.get_input_port(1))
+        builder.Connect(adder.get_output_port(), split.get_input_port())
+        names = ("x_r", "xdot_r", "xddot_r", "theta", "theta_dot", "theta_ddot")
+        for i in range(k):  # 3k outputs in blocks of 3: x_r, ẋ_r, ẍ_r (, θ, θ̇, θ̈)
+            builder.ExportOutput(split.get_output_port(i), names[i])
+        builder.ExportOutput(adder.get_output_port(), "reference")
+        builder.BuildInto(self)
 
     @property
     def stiffness(self) -> np.ndarray:
         return self._K.copy()
 
-    def _state(self, context) -> np.ndarray:
-        return context.get_continuous_state_vector().CopyToVector()
-
     def deviation(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(e, ė, ë), each [3] (or [6] with the rotational part)."""
-        k = self._k
-        x = self._state(context)
-        e, e_dot = x[:k], x[k:]
-        f = self._f.Eval(context)[:k]
-        return e, e_dot, (f - self._C * e_dot - self._K * e) / self._M
+        """(e, ė, ë), each [3] (or [6] with the rotational part), in this
+        system's ``context``."""
+        y = self._model.get_output_port().Eval(self.GetSubsystemContext(self._model, context))
+        blocks = y.reshape(-1, 3, 3)  # [position (, rotation)] × [e, ė, ë] × axis
+        return tuple(blocks[:, i].reshape(-1) for i in range(3))
 
-    def DoCalcTimeDerivatives(self, context, derivatives) -> None:
-        _, e_dot, e_ddot = self.deviation(context)
-        derivatives.get_mutable_vector().SetFromVector(np.concatenate([e_dot, e_ddot]))
+
+def admittance_state_space(M, C, K, f_size: int
+                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(A, B, C, D) of eq. (8) per axis, M ë + C ė + K e = f, for
+    :class:`TaskSpaceAdmittance`'s ``LinearSystem``.
+
+    ``M``, ``C``, ``K`` [k] (k = 3, or 6 with the rotational axes); state
+    [e, ė] [2k], input f [``f_size`` ≥ k, entries past k unused], output
+    [e, ė, ë] per block of 3 axes: [e, ė, ë] [9] for k = 3,
+    [e_1:3, ė_1:3, ë_1:3, e_4:6, ė_4:6, ë_4:6] [18] for k = 6.
+    """
+    M, C, K = (np.asarray(g, dtype=float) for g in (M, C, K))
+    k = M.size
+    # ë = −(K/M) e − (C/M) ė + f/M.
+    accel_state = np.hstack([np.diag(-K / M), np.diag(-C / M)])
+    accel_input = np.zeros((k, f_size))
+    accel_input[:, :k] = np.diag(1.0 / M)
+    A = np.block([[np.zeros((k, k)), np.eye(k)], [accel_state]])
+    B = np.vstack([np.zeros((k, f_size)), accel_input])
+    # Rows of [e, ė, ë] in (quantity, axis) order, regrouped by blocks of 3 axes.
+    full_C = np.vstack([np.eye(2 * k), accel_state])
+    full_D = np.vstack([np.zeros((2 * k, f_size)), accel_input])
+    order = [q * k + 3 * b + a for b in range(k // 3) for q in range(3) for a in range(3)]
+    return A, B, full_C[order], full_D[order]
 
 
 def damped_pinv(J: np.ndarray, threshold: float, max_damping: float) -> np.ndarray:
@@ -401,10 +434,12 @@ class DifferentialIKReference(LeafSystem):
     a_r = a_k. The outputs depend on the state and time only, never on the
     inputs (no algebraic loop).
 
-    Ports (n joints): inputs ``x_r``, ``xdot_r``, ``xddot_r`` [3], ``R_d``
-    [9], ``w_d``, ``wdot_d`` [3], ``q_d``, ``v_d``, ``a_d`` [n], and for
-    "compliant" ``theta``, ``theta_dot``, ``theta_ddot`` [3]; outputs ``q_r``
-    [n, rad], ``v_r`` [n, rad/s], ``a_r`` [n, rad/s²].
+    Ports (n joints): inputs ``reference`` [x_r, ẋ_r, ẍ_r] [9], for
+    "compliant" [x_r, ẋ_r, ẍ_r, θ, θ̇, θ̈] [18] (TaskSpaceAdmittance's
+    ``reference``), ``orientation`` [R_d (9, row-major), ω_d, ω̇_d] [15]
+    (the end of DesiredPose's ``motion``), ``desired`` [q_d, q̇_d, q̈_d]
+    [3n]; outputs ``q_r`` [n, rad], ``v_r`` [n, rad/s], ``a_r`` [n, rad/s²].
+    Each update evaluates the three inputs once.
 
     Discrete state: ``[q_k, v_k, a_k, t_k]`` [3n + 1].
     """
@@ -432,18 +467,11 @@ class DifferentialIKReference(LeafSystem):
         self.num_failures = 0
         self.num_updates = 0
 
-        def port(name, size):
-            return self.DeclareVectorInputPort(name, size)
-
-        self._in = {name: port(name, 3) for name in ("x_r", "xdot_r", "xddot_r")}
-        self._in["R_d"] = port("R_d", 9)
-        for name in ("w_d", "wdot_d"):
-            self._in[name] = port(name, 3)
-        for name in ("q_d", "v_d", "a_d"):
-            self._in[name] = port(name, n)
-        if self._mode == "compliant":
-            for name in ("theta", "theta_dot", "theta_ddot"):
-                self._in[name] = port(name, 3)
+        self._reference = self.DeclareVectorInputPort(
+            "reference", 18 if self._mode == "compliant" else 9)
+        self._orientation = self.DeclareVectorInputPort("orientation", 15)
+        self._desired = self.DeclareVectorInputPort("desired", 3 * n)
+        self._identity = np.eye(n)
         self._state_index = self.DeclareDiscreteState(3 * n + 1)
         self.DeclarePeriodicDiscreteUpdateEvent(self._h, 0.0, self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
@@ -473,45 +501,50 @@ class DifferentialIKReference(LeafSystem):
         context.SetDiscreteState(np.concatenate([q, v, a, [t]]))
 
     def _initialize(self, context, discrete_state) -> None:
-        values = np.concatenate([self._in["q_d"].Eval(context), self._in["v_d"].Eval(context),
-                                 self._in["a_d"].Eval(context), [context.get_time()]])
-        discrete_state.get_mutable_vector().SetFromVector(values)
+        discrete_state.get_mutable_vector().SetFromVector(
+            np.concatenate([self._desired.Eval(context), [context.get_time()]]))
 
-    def _targets(self, context, inputs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(R_t, ω_t, ω̇_t) of the orientation rows."""
-        R_d = inputs["R_d"].reshape(3, 3)
+    def _targets(self, reference: np.ndarray, orientation: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(R_t, ω_t, ω̇_t) of the orientation rows, from the ``reference``
+        and ``orientation`` input values."""
+        R_d = orientation[:9].reshape(3, 3)
+        w_d, wdot_d = orientation[9:12], orientation[12:15]
         if self._mode == "compliant":
-            theta = inputs["theta"]
-            return (rotation_from_vector(theta) @ R_d, inputs["w_d"] + inputs["theta_dot"],
-                    inputs["wdot_d"] + inputs["theta_ddot"])
-        return R_d, inputs["w_d"], inputs["wdot_d"]
+            theta = reference[9:12]
+            return (rotation_from_vector(theta) @ R_d, w_d + reference[12:15],
+                    wdot_d + reference[15:18])
+        return R_d, w_d, wdot_d
 
-    def step(self, q: np.ndarray, v_prev: np.ndarray, inputs: dict[str, np.ndarray]
+    def step(self, q: np.ndarray, v_prev: np.ndarray, reference: np.ndarray,
+             orientation: np.ndarray, desired: np.ndarray
              ) -> tuple[np.ndarray, np.ndarray, bool]:
-        """(v_k, a_k, solved) at q_k = ``q`` for the input values ``inputs``."""
+        """(v_k, a_k, solved) at q_k = ``q`` for the values of the
+        ``reference``, ``orientation`` and ``desired`` inputs."""
         cfg = self._config
         kin = self._kin
         n = self._n
         kin.set(q)
         p, R = kin.pose()
         J = kin.jacobian()[: self._rows]
-        V = inputs["xdot_r"] + cfg.ik_position_gain * (inputs["x_r"] - p)
-        A = inputs["xddot_r"]
+        V = reference[3:6] + cfg.ik_position_gain * (reference[:3] - p)
+        A = reference[6:9]
         if self._rows == 6:
-            R_t, w_t, wdot_t = self._targets(None, inputs)
+            R_t, w_t, wdot_t = self._targets(reference, orientation)
             V = np.concatenate([V, w_t + cfg.ik_orientation_gain * rotation_vector(R_t @ R.T)])
             A = np.concatenate([A, wdot_t])
         K = cfg.joint_centering_gain
-        nominal = inputs["q_d"] + (inputs["v_d"] / K if K > 0 else 0.0)
+        q_d, v_d, a_d = desired[:n], desired[n:2 * n], desired[2 * n:]
+        nominal = q_d + (v_d / K if K > 0 else 0.0)
         self._params.set_nominal_joint_position(nominal)
         result = DoDifferentialInverseKinematics(q, v_prev, V, J, self._params)
         solved = (result.status != DifferentialInverseKinematicsStatus.kNoSolutionFound
                   and result.joint_velocities is not None)
         v = np.asarray(result.joint_velocities, dtype=float).reshape(-1) if solved else np.zeros(n)
-        kin.set(q, v)
+        kin.set_velocities(v)  # q_k is set: its position kinematics stay cached
         bias = kin.bias()[: self._rows]
         J_pinv = damped_pinv(J, cfg.damping_threshold, cfg.max_damping)
-        a = J_pinv @ (A - bias) + (np.eye(n) - J_pinv @ J) @ inputs["a_d"]
+        a = J_pinv @ (A - bias) + (self._identity - J_pinv @ J) @ a_d
         return v, a, solved
 
     def _update(self, context, discrete_state) -> None:
@@ -519,8 +552,8 @@ class DifferentialIKReference(LeafSystem):
         s = self._state(context)
         t = context.get_time()
         q = s[:n] + (t - s[-1]) * s[n:2 * n]
-        inputs = {name: port.Eval(context) for name, port in self._in.items()}
-        v, a, solved = self.step(q, s[n:2 * n], inputs)
+        v, a, solved = self.step(q, s[n:2 * n], self._reference.Eval(context),
+                                 self._orientation.Eval(context), self._desired.Eval(context))
         self.num_updates += 1
         if not solved:
             self.num_failures += 1
@@ -554,6 +587,7 @@ def make_task_space_admittance(plant: MultibodyPlant, frame_name: str,
         position = SinusoidTrajectory(3, config.position_trajectory,
                                       f"{where}.position_trajectory")
     pose = builder.AddNamedSystem("desired_pose", DesiredPose(plant, frame_name, position))
+    n = plant.num_positions()
     rotational = config.orientation == "compliant"
     admittance = builder.AddNamedSystem("task_admittance", TaskSpaceAdmittance(
         config.M_d, config.C_d, config.K_d, f_size=3 if config.wrench == "translational" else 6,
@@ -561,24 +595,27 @@ def make_task_space_admittance(plant: MultibodyPlant, frame_name: str,
         K_d_rot=config.K_d_rot, where=where))
     ik = builder.AddNamedSystem("differential_ik",
                                 DifferentialIKReference(plant, frame_name, config, position_limits))
-    for name in ("q_d", "v_d", "a_d"):
+    # DesiredPose's motion, split in C++: [x_d, ẋ_d, ẍ_d] to the admittance,
+    # [R_d, ω_d, ω̇_d] to the IK.
+    split = builder.AddNamedSystem("split_desired_pose", Demultiplexer([3, 3, 3, 15]))
+    joint_motion = builder.AddNamedSystem("desired_joint_motion", Multiplexer([n] * 3))
+    for i, name in enumerate(("q_d", "v_d", "a_d")):
         builder.ExportInput(pose.GetInputPort(name), name)
-        builder.ConnectInput(name, ik.GetInputPort(name))
+        builder.ConnectInput(name, joint_motion.get_input_port(i))
     builder.ExportInput(wrench.GetInputPort("tau_ext_hat"), "tau_ext_hat")
     builder.ExportInput(wrench.GetInputPort("x"), "x")
     builder.Connect(wrench.GetOutputPort("f_hat"), admittance.GetInputPort("f_hat"))
-    for name in ("x_d", "xdot_d", "xddot_d"):
-        builder.Connect(pose.GetOutputPort(name), admittance.GetInputPort(name))
-    for name in ("R_d", "w_d", "wdot_d"):
-        builder.Connect(pose.GetOutputPort(name), ik.GetInputPort(name))
-    for name in ("x_r", "xdot_r", "xddot_r") + (
-            ("theta", "theta_dot", "theta_ddot") if rotational else ()):
-        builder.Connect(admittance.GetOutputPort(name), ik.GetInputPort(name))
+    builder.Connect(pose.GetOutputPort("motion"), split.get_input_port())
+    for i, name in enumerate(("x_d", "xdot_d", "xddot_d")):
+        builder.Connect(split.get_output_port(i), admittance.GetInputPort(name))
+    builder.Connect(split.get_output_port(3), ik.GetInputPort("orientation"))
+    builder.Connect(admittance.GetOutputPort("reference"), ik.GetInputPort("reference"))
+    builder.Connect(joint_motion.get_output_port(), ik.GetInputPort("desired"))
     for name in ("q_r", "v_r", "a_r"):
         builder.ExportOutput(ik.GetOutputPort(name), name)
     builder.ExportOutput(wrench.GetOutputPort("f_hat"), "f_hat")
     builder.ExportOutput(admittance.GetOutputPort("x_r"), "x_r")
-    builder.ExportOutput(pose.GetOutputPort("x_d"), "x_d")
+    builder.ExportOutput(split.get_output_port(0), "x_d")
     builder.ExportOutput(wrench.GetOutputPort("sigma_min"), "sigma_min")
     diagram = builder.Build()
     diagram.set_name("task_space_admittance")
