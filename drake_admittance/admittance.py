@@ -97,7 +97,7 @@ class JointAdmittance(Diagram):
         if self._sample_period > 0:
             model = SampledAdmittanceModel(self._form, M_d, C_d, K_d, self._sample_period)
         else:
-            model = LinearSystem(*_state_space(self._form, M_d, C_d, K_d))
+            model = LinearSystem(*state_space(self._form, M_d, C_d, K_d))
         builder.AddNamedSystem("model", model)
         split = builder.AddNamedSystem("split", Demultiplexer([n, n, n]))
         builder.Connect(model.get_output_port(), split.get_input_port())
@@ -122,9 +122,10 @@ class JointAdmittance(Diagram):
         return self._sample_period
 
 
-def _state_space(form: str, M_d: np.ndarray, C_d: np.ndarray, K_d: np.ndarray):
+def state_space(form: str, M_d: np.ndarray, C_d: np.ndarray, K_d: np.ndarray):
     """(A, B, C, D) of the admittance form with output [e, ė, ë] and input
-    τ̂_ext (see :class:`JointAdmittance`)."""
+    τ̂_ext (see :class:`JointAdmittance`): dx/dt = A x + B τ̂_ext,
+    [e, ė, ë] = C x + D τ̂_ext."""
     n = M_d.size
     eye, zero = np.eye(n), np.zeros((n, n))
     if form == "K":
@@ -158,7 +159,8 @@ class SampledAdmittanceModel(LeafSystem):
               A = [[0, 1], [−K_d/M_d, −C_d/M_d]], b = [0, 1/M_d];
         CK:   e(t) = e^{−aΔ} e_k + (1 − e^{−aΔ}) τ̂/K_d,  a = K_d/C_d,
 
-    with ė and ë from the model. At t_{k+1} the periodic event stores the
+    and the output is the continuous model's, y = C x + D τ̂ (see
+    :func:`state_space`). At t_{k+1} the periodic event stores the
     solution there (Drake evaluates it from the state before the events, so
     τ̂ is still the value held over the period that ends), and an
     initialization event sets t_k to the start time. The model thus equals
@@ -178,6 +180,7 @@ class SampledAdmittanceModel(LeafSystem):
         require_positive([sample_period], "control_period")
         self._form = form
         self._M_d, self._C_d, self._K_d = M_d, C_d, K_d
+        _, _, self._C, self._D = state_space(form, M_d, C_d, K_d)
         n = self._n = K_d.size
         self._num_states = 2 * n if form == "MCK" else n
         self._sample_period = float(sample_period)
@@ -248,35 +251,16 @@ class SampledAdmittanceModel(LeafSystem):
 
     def _solution_matrix(self, dt: float) -> np.ndarray:
         """P(dt) [3n, s + n] with [e, ė, ë](t_k + dt) = P(dt) [x_k, τ̂] for the
-        state x_k (s entries) held at t_k and a constant τ̂."""
-        n = self._n
-        K, C = self._K_d, self._C_d
+        state x_k (s entries) held at t_k and a constant τ̂: x(t_k + dt) =
+        Φ x_k + Γ τ̂ and y = C x + D τ̂, so P = [CΦ, CΓ + D]."""
         Phi, Gamma = self._propagator(dt)
         if self._form == "CK":
-            e = np.hstack([np.diag(Phi), np.diag(Gamma)])
-            e_dot = (np.hstack([np.zeros((n, n)), np.eye(n)]) - K[:, None] * e) / C[:, None]
-            return np.vstack([e, e_dot, -(K / C)[:, None] * e_dot])
-        e = np.hstack([np.diag(Phi[:, 0, 0]), np.diag(Phi[:, 0, 1]), np.diag(Gamma[:, 0])])
-        e_dot = np.hstack([np.diag(Phi[:, 1, 0]), np.diag(Phi[:, 1, 1]), np.diag(Gamma[:, 1])])
-        tau = np.hstack([np.zeros((n, 2 * n)), np.eye(n)])
-        e_ddot = (tau - C[:, None] * e_dot - K[:, None] * e) / self._M_d[:, None]
-        return np.vstack([e, e_dot, e_ddot])
-
-    def _solution_matrix(self, dt: float) -> np.ndarray:
-        """P(dt) [3n, s + n] with [e, ė, ë](t_k + dt) = P(dt) [x_k, τ̂] for the
-        state x_k (s entries) held at t_k and a constant τ̂."""
-        n = self._n
-        K, C = self._K_d, self._C_d
-        Phi, Gamma = self._propagator(dt)
-        if self._form == "CK":
-            e = np.hstack([np.diag(Phi), np.diag(Gamma)])
-            e_dot = (np.hstack([np.zeros((n, n)), np.eye(n)]) - K[:, None] * e) / C[:, None]
-            return np.vstack([e, e_dot, -(K / C)[:, None] * e_dot])
-        e = np.hstack([np.diag(Phi[:, 0, 0]), np.diag(Phi[:, 0, 1]), np.diag(Gamma[:, 0])])
-        e_dot = np.hstack([np.diag(Phi[:, 1, 0]), np.diag(Phi[:, 1, 1]), np.diag(Gamma[:, 1])])
-        tau = np.hstack([np.zeros((n, 2 * n)), np.eye(n)])
-        e_ddot = (tau - C[:, None] * e_dot - K[:, None] * e) / self._M_d[:, None]
-        return np.vstack([e, e_dot, e_ddot])
+            Phi_x, Gamma_x = np.diag(Phi), np.diag(Gamma)
+        else:
+            Phi_x = np.block([[np.diag(Phi[:, 0, 0]), np.diag(Phi[:, 0, 1])],
+                              [np.diag(Phi[:, 1, 0]), np.diag(Phi[:, 1, 1])]])
+            Gamma_x = np.vstack([np.diag(Gamma[:, 0]), np.diag(Gamma[:, 1])])
+        return np.hstack([self._C @ Phi_x, self._C @ Gamma_x + self._D])
 
     def _deviation(self, context) -> np.ndarray:
         held = context.get_discrete_state(self._held_index).value()
