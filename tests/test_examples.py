@@ -64,3 +64,13 @@ def test_benchmark_script_without_references(tmp_path):
     assert row["cpp_reference"] is None and row["derivative_cost_ratio"] is None
     assert row["diagram"]["steps_per_sim_s"] > 0
     assert "no C++ references" in result.stdout
+
+
+def test_advance_script_runs_a_shipped_scenario():
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "advance.py"
+    result = subprocess.run([sys.executable, str(script), "planar_no_saturation", "0.05"],
+                            capture_output=True, text=True, timeout=120, check=True)
+    assert "planar_no_saturation: t = 0.05 s" in result.stdout
+    bad = subprocess.run([sys.executable, str(script), "no_such_scenario", "0.05"],
+                         capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and "no shipped scenario named 'no_such_scenario'" in bad.stderr
