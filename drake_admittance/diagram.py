@@ -142,7 +142,7 @@ class DiagramHandles:
     plant: PlantHandles
     nominal: NominalModel
     # Every named subsystem: LeafSystems, and Diagrams of Drake primitives
-    # (trajectory, gravity_compensation, the task-space admittance).
+    # (trajectory, gravity_compensation, the joint and task-space admittances).
     systems: dict[str, System]
     loggers: dict[str, VectorLogSink]
     x0: np.ndarray
