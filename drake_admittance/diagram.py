@@ -368,13 +368,22 @@ def build_diagram(config: DiagramConfig, custom: dict[str, LeafSystem] | None = 
         contact = add("contact_force", RobotContactForce(plant))
         builder.Connect(plant.get_contact_results_output_port(), contact.get_input_port())
         signals["contact_force"] = contact.get_output_port()
+    # The loggers sit in one sub-diagram "logs" (input port per signal), so
+    # the top-level diagram has fewer subsystems to loop and search over at
+    # every integrator step.
+    log_builder = DiagramBuilder()
     loggers = {}
     for name, port in signals.items():
         logger = VectorLogSink(port.size(), config.log_period)
         logger.set_name(f"log_{name}")
-        builder.AddSystem(logger)
-        builder.Connect(port, logger.get_input_port())
+        log_builder.AddSystem(logger)
+        log_builder.ExportInput(logger.get_input_port(), name)
         loggers[name] = logger
+    logs = log_builder.Build()
+    logs.set_name("logs")
+    builder.AddSystem(logs)
+    for name, port in signals.items():
+        builder.Connect(port, logs.GetInputPort(name))
 
     diagram = builder.Build()
     diagram.set_name("admittance_control")
