@@ -56,6 +56,7 @@ from pydrake.systems.primitives import (
     Multiplexer,
 )
 
+from drake_admittance.admittance import state_space
 from drake_admittance.trajectory import SinusoidTrajectory, TrajectoryConfig
 from drake_admittance.validation import per_joint, require_positive
 from drake_admittance.wrench_estimate import (
@@ -369,7 +370,9 @@ class TaskSpaceAdmittance(Diagram):
 def admittance_state_space(M, C, K, f_size: int
                            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(A, B, C, D) of eq. (8) per axis, M ë + C ė + K e = f, for
-    :class:`TaskSpaceAdmittance`'s ``LinearSystem``.
+    :class:`TaskSpaceAdmittance`'s ``LinearSystem``: the joint admittance's
+    MCK model (:func:`~drake_admittance.admittance.state_space`) over the
+    axes, its input padded and its output regrouped.
 
     ``M``, ``C``, ``K`` [k] (k = 3, or 6 with the rotational axes); state
     [e, ė] [2k], input f [``f_size`` ≥ k, entries past k unused], output
@@ -378,17 +381,14 @@ def admittance_state_space(M, C, K, f_size: int
     """
     M, C, K = (np.asarray(g, dtype=float) for g in (M, C, K))
     k = M.size
-    # ë = −(K/M) e − (C/M) ė + f/M.
-    accel_state = np.hstack([np.diag(-K / M), np.diag(-C / M)])
-    accel_input = np.zeros((k, f_size))
-    accel_input[:, :k] = np.diag(1.0 / M)
-    A = np.block([[np.zeros((k, k)), np.eye(k)], [accel_state]])
-    B = np.vstack([np.zeros((k, f_size)), accel_input])
+    A, B, full_C, D = state_space("MCK", M, C, K)
+    B_padded = np.zeros((2 * k, f_size))
+    B_padded[:, :k] = B
+    full_D = np.zeros((3 * k, f_size))
+    full_D[:, :k] = D
     # Rows of [e, ė, ë] in (quantity, axis) order, regrouped by blocks of 3 axes.
-    full_C = np.vstack([np.eye(2 * k), accel_state])
-    full_D = np.vstack([np.zeros((2 * k, f_size)), accel_input])
     order = [q * k + 3 * b + a for b in range(k // 3) for q in range(3) for a in range(3)]
-    return A, B, full_C[order], full_D[order]
+    return A, B_padded, full_C[order], full_D[order]
 
 
 def damped_pinv(J: np.ndarray, threshold: float, max_damping: float) -> np.ndarray:
