@@ -214,6 +214,18 @@ class AdaptiveNNController(ControllerBase):
             index[:2 * a].reshape(2, n, n * m).transpose(1, 0, 2).reshape(n, 2 * n * m),
             index[2 * a:].reshape(n, m),
         ], axis=1)
+        # _forcing_index: where each weight's forcing sits in the outer
+        # product (Θ e_v) ⊗ r [3n, 2nm + m] of the rates of rows D, C, G and
+        # the regressor: F_D[i] is row i against φ_D, F_C[i] row n + i
+        # against φ_C, F_G[i] row 2n + i against S(q).
+        width = 2 * n * m + m
+        rows = np.arange(n)[:, None] * width
+        self._forcing_index = np.concatenate([
+            (rows + np.arange(n * m)).ravel(),
+            (rows + n * width + n * m + np.arange(n * m)).ravel(),
+            (rows + 2 * n * width + 2 * n * m + np.arange(m)).ravel(),
+        ])
+        self._forcing_outer = np.empty((3 * n, width))
         self._decay = np.concatenate([
             np.repeat(gains[k][0] * gains[k][1], size // n)
             for k, size in zip("DCG", self._sizes, strict=True)
@@ -295,14 +307,14 @@ class AdaptiveNNController(ControllerBase):
             F_D[i, :] = Θ_D,i e_v,i φ_D,  F_C[i, :] = Θ_C,i e_v,i φ_C,
             F_G[i, :] = Θ_G,i e_v,i S(q),
 
-        i.e. F_D[i, j, k] = Θ_D,i e_v,i α̇_j S_k(q) (and the C analogue)."""
-        n, a, nm = self._n, self._sizes[0], self._sizes[2]
+        i.e. F_D[i, j, k] = Θ_D,i e_v,i α̇_j S_k(q) (and the C analogue):
+        one outer product of the rates [Θ_D e_v, Θ_C e_v, Θ_G e_v] with r in
+        a scratch buffer, then a gather of the blocks (so, like the RBF
+        features, not for concurrent threads)."""
         if out is None:
             out = np.empty(self._num_weights)
-        rates = self._theta_rows * e_v
-        np.multiply(rates[:2, :, None], r[: 2 * nm].reshape(2, 1, nm),
-                    out=out[: 2 * a].reshape(2, n, nm))
-        np.multiply.outer(rates[2], r[2 * nm :], out=out[2 * a :].reshape(n, -1))
+        np.multiply.outer((self._theta_rows * e_v).ravel(), r, out=self._forcing_outer)
+        np.take(self._forcing_outer.ravel(), self._forcing_index, out=out)
         return out
 
     def CalcTorque(self, context, signals: np.ndarray | None = None) -> np.ndarray:
@@ -337,15 +349,19 @@ class AdaptiveNNController(ControllerBase):
         return tau
 
     def _calc_e_v(self, context, output) -> None:
-        output.SetFromVector(self._signal_terms_cache.Eval(context)[1])
+        if self.sample_period > 0:
+            # From the sample's errors: the features are not needed.
+            output.SetFromVector(self._error_terms(self.signals(context))[1])
+        else:
+            output.SetFromVector(self._signal_terms_cache.Eval(context)[1])
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
         # dŴ/dt = F − Θδ Ŵ, with F held (sampled) or written into dŴ/dt first.
         w = context.get_continuous_state_vector().value()
         dw = derivatives.get_mutable_vector().get_mutable_value()
-        decay = self._decay * w
         if self.sample_period > 0:
-            np.subtract(self.held(context), decay, out=dw)
+            np.multiply(self._decay, w, out=dw)
+            np.subtract(self.held(context), dw, out=dw)
         else:
             self._forcing(*self._signal_terms_cache.Eval(context)[1:], out=dw)
-            np.subtract(dw, decay, out=dw)
+            np.subtract(dw, self._decay * w, out=dw)

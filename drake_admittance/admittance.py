@@ -5,8 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem, ValueProducer
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Adder, Demultiplexer, LinearSystem
 
 from drake_admittance.validation import per_joint, require_nonnegative, require_positive
@@ -190,25 +189,17 @@ class SampledAdmittanceModel(LeafSystem):
             self._sample_period, 0.0, self._store_solution)
         self.DeclareInitializationDiscreteUpdateEvent(self._start_at_context_time)
         # [e, ė, ë] = P(Δ) [x_k, τ̂]: one product with a solution matrix,
-        # precomputed for the usual Δ = h and 0; the cache serves the output
-        # and the event.
+        # precomputed for the usual Δ = h and 0. The output port's own cache
+        # serves the event too.
         self._solution_h = self._solution_matrix(self._sample_period)
         self._solution_0 = self._solution_matrix(0.0)
-        self._deviation_cache = self.DeclareCacheEntry(
-            description="closed-form [e, ė, ë] at the context time",
-            value_producer=ValueProducer(
-                allocate=lambda: AbstractValue.Make(object()),
-                calc=lambda context, value: value.set_value(self._deviation(context)),
-            ),
+        self._deviation_port = self.DeclareVectorOutputPort(
+            "deviation", 3 * n,
+            lambda context, output: output.SetFromVector(self._deviation(context)),
             prerequisites_of_calc={
                 self.discrete_state_ticket(self._held_index), self.time_ticket(),
                 self.input_port_ticket(self._tau.get_index()),
             },
-        )
-        self.DeclareVectorOutputPort(
-            "deviation", 3 * n,
-            lambda context, output: output.SetFromVector(self._deviation_cache.Eval(context)),
-            prerequisites_of_calc={self._deviation_cache.ticket()},
         )
 
     @property
@@ -279,7 +270,7 @@ class SampledAdmittanceModel(LeafSystem):
 
     def _store_solution(self, context, discrete_state) -> None:
         held = discrete_state.get_mutable_value(self._held_index)
-        held[:-1] = self._deviation_cache.Eval(context)[: self._num_states]
+        held[:-1] = self._deviation_port.Eval(context)[: self._num_states]
         held[-1] = context.get_time()
 
     def _start_at_context_time(self, context, discrete_state) -> None:

@@ -189,7 +189,7 @@ class ControllerBase(LeafSystem):
         return differences[:n], rates[:n] - signals[n:2 * n], rates
 
     def _calc_e_v(self, context, output) -> None:
-        output.SetFromVector(self.errors(context)["e_v"])
+        output.SetFromVector(self._error_terms(self.signals(context))[1])
 
     def _calc_tau(self, context, output) -> None:
         if self._sample_period > 0:

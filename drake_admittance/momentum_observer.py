@@ -103,9 +103,8 @@ class MomentumObserver(LeafSystem):
             self._held_index = self.DeclareDiscreteState(4 * n + 1)
             self.DeclarePeriodicDiscreteUpdateEvent(
                 self._sample_period, 0.0,
-                lambda context, state: state.get_mutable_vector(self._held_index).SetFromVector(
-                    self._sampled_update(context)
-                ),
+                lambda context, state: self._write_sampled_update(
+                    context, state.get_mutable_value(self._held_index)),
             )
             estimate_prerequisites = {self.discrete_state_ticket(self._held_index)}
         else:
@@ -155,10 +154,24 @@ class MomentumObserver(LeafSystem):
 
     def _sample(self, x: np.ndarray, p_hat: np.ndarray, t: float) -> np.ndarray:
         """The sampled mode's state [p̂, p(x_k), g(x_k), r_k, t_k] at x_k = x."""
-        p, g = self._momentum_and_model_terms(x)
-        return np.concatenate([p_hat, p, g, self._K_p * (p - p_hat), [t]])
+        sample = np.empty(4 * self._n + 1)
+        self._write_sample(x, p_hat, t, sample)
+        return sample
 
-    def _sampled_update(self, context) -> np.ndarray:
+    def _write_sample(self, x: np.ndarray, p_hat: np.ndarray, t: float, out: np.ndarray) -> None:
+        n = self._n
+        p, g = self._momentum_and_model_terms(x)
+        out[:n] = p_hat
+        out[n:2 * n] = p
+        out[2 * n:3 * n] = g
+        np.subtract(p, p_hat, out=out[3 * n:4 * n])
+        out[3 * n:4 * n] *= self._K_p
+        out[4 * n] = t
+
+    def _write_sampled_update(self, context, out: np.ndarray) -> None:
+        """Writes into ``out`` the state after the sampling event at the
+        context's time: eq. (23) over the past period, then the new
+        sample."""
         n = self._n
         held = context.get_discrete_state(self._held_index).value()
         p_hat, p, g, t_last = held[:n], held[n:2 * n], held[2 * n:3 * n], held[4 * n]
@@ -166,7 +179,7 @@ class MomentumObserver(LeafSystem):
         c_over_K = (self._tau.Eval(context) + g) / self._K_p
         decay = np.exp(-self._K_p * (t - t_last))
         p_hat_now = p + c_over_K + (p_hat - p - c_over_K) * decay
-        return self._sample(self._x.Eval(context), p_hat_now, t)
+        self._write_sample(self._x.Eval(context), p_hat_now, t, out)
 
     def p_hat(self, context) -> np.ndarray:
         """p̂ [n, N·m·s]: the continuous state, or when sampled p̂(t_k) of

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -126,14 +127,14 @@ class SaturationCompensator(LeafSystem):
         return self._mu
 
     def _calc_xi(self, context, output) -> None:
-        output.SetFromVector(context.get_continuous_state_vector().CopyToVector())
+        output.SetFromVector(context.get_continuous_state_vector().value())
 
     def xi_dot(self, xi: np.ndarray, e_v: np.ndarray, delta_tau: np.ndarray) -> np.ndarray:
         """The right-hand side ξ̇ for given ξ, e_v and Δτ."""
         f = -self._K_xi * xi + delta_tau
         if self._law == "anti_windup":
             return f
-        rho = float(np.linalg.norm(xi))
+        rho = math.sqrt(xi @ xi)  # ‖ξ‖, as np.linalg.norm computes it
         mu = self._mu
         if self._law == "paper_literal":
             if rho <= mu:
@@ -149,7 +150,7 @@ class SaturationCompensator(LeafSystem):
         return f - (sigma * outward + self._lambda * max(rho - mu, 0.0)) * xi_hat
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
-        xi = context.get_continuous_state_vector().CopyToVector()
+        xi = context.get_continuous_state_vector().value()
         derivatives.get_mutable_vector().SetFromVector(
             self.xi_dot(xi, self._e_v.Eval(context), self._delta_tau.Eval(context))
         )
