@@ -1,5 +1,6 @@
 """The examples run as a user runs them."""
 
+import json
 import re
 import subprocess
 import sys
@@ -25,7 +26,6 @@ def test_swap_observer_example(tmp_path):
 def test_benchmark_script_reports_both_diagrams_and_the_accuracy(tmp_path):
     """The benchmark's own plumbing, on 0.2 s horizons (its figures are only
     meaningful at full length: README, Performance)."""
-    import json
 
     script = Path(__file__).resolve().parents[1] / "benchmarks" / "run_benchmarks.py"
     out = tmp_path / "bench.json"
@@ -51,7 +51,6 @@ def test_benchmark_script_reports_both_diagrams_and_the_accuracy(tmp_path):
 
 
 def test_benchmark_script_without_references(tmp_path):
-    import json
 
     script = Path(__file__).resolve().parents[1] / "benchmarks" / "run_benchmarks.py"
     out = tmp_path / "bench.json"
@@ -74,3 +73,30 @@ def test_advance_script_runs_a_shipped_scenario():
     bad = subprocess.run([sys.executable, str(script), "no_such_scenario", "0.05"],
                          capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and "no shipped scenario named 'no_such_scenario'" in bad.stderr
+
+
+def test_floor_script_stubs_the_python_work_and_keeps_the_steps():
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "floor.py"
+
+    def one(kind):
+        out = subprocess.run(
+            [sys.executable, str(script), "--one", kind, "baxter_nn_tracking", "0.05", ""],
+            capture_output=True, text=True, timeout=120, check=True).stdout
+        return json.loads(out.strip().splitlines()[-1])
+
+    shipped, stubbed = one("shipped"), one("stubbed")
+    # Sampled at 1 kHz: about one RK3 step per period either way (a few more
+    # while the first steps grow), so the stubbed diagram's cost per step
+    # compares with the shipped one's.
+    assert shipped["state_sizes"] == stubbed["state_sizes"] == [14, 735]
+    assert 50 <= stubbed["steps"] <= shipped["steps"] <= 60
+    assert stubbed["evaluations"] == 3 * stubbed["steps"]
+    result = subprocess.run(
+        [sys.executable, str(script), "planar_no_saturation", "--final-time", "0.05",
+         "--repeats", "1"], capture_output=True, text=True, timeout=300, check=True)
+    for label in ("shipped", "no Python work", "C++ reference", "C++ integrator only",
+                  "bound on the shipped run's real-time factor"):
+        assert label in result.stdout
+    bad = subprocess.run([sys.executable, str(script), "no_such_scenario"],
+                         capture_output=True, text=True, timeout=120)
+    assert bad.returncode != 0 and "no shipped scenario named 'no_such_scenario'" in bad.stderr

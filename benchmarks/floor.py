@@ -1,0 +1,219 @@
+"""How fast can a shipped scenario's diagram run at best? Times it as
+shipped and with the work of its Python systems removed.
+
+    python benchmarks/floor.py baxter_admittance --final-time 3
+    python benchmarks/floor.py planar_no_saturation --final-time 5 --repeats 5
+
+Four measurements, each in a fresh process, CPU time, the best of
+``--repeats`` alternated runs (the machine's speed drifts, see README,
+Performance):
+
+- ``shipped``: the scenario as it is;
+- ``no Python work``: the same diagram, but every callback of the project's
+  Python systems (controllers, observer, sampled admittance model,
+  compensator, external torque, task-space IK, contact force) returns at
+  once with zero or held values. Drake still calls them, evaluates their
+  ports and runs their events, so this is the cost of the diagram's
+  structure: what no optimization of the Python code can go below. The
+  closed loop changes (zero or frozen commands), so only the cost per step
+  and per evaluation are meaningful; the bound on the real-time factor
+  applies that cost to the shipped run's steps and evaluations;
+- ``C++ reference``: the benchmark's reference diagram (same plant, obstacle
+  and trajectory under Drake's C++ ``InverseDynamicsController``);
+- ``C++ integrator only``: Drake's C++ ``Integrator`` systems with the same
+  continuous-state sizes as the scenario's subsystems, under the scenario's
+  integrator at fixed steps: the integrator's own arithmetic over the
+  diagram state, per step.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+
+
+def _no_python_work() -> None:
+    """Replaces the work of the project's Python callbacks by constant
+    results (class attributes, so this must run before the diagram is
+    built: ports keep the bound methods they were declared with)."""
+    from drake_admittance import (
+        adaptive_nn_controller,
+        admittance,
+        contact_force,
+        controller_base,
+        external_torque,
+        momentum_observer,
+        saturation_compensator,
+        task_admittance,
+    )
+
+    def zero_derivatives(self, context, derivatives):
+        derivatives.get_mutable_vector().SetZero()
+
+    def zero_output(self, context, output):
+        output.SetZero()
+
+    base = controller_base.ControllerBase
+    base._update_sample = lambda self, context, state: None
+    base._calc_tau = zero_output
+    base._calc_e_v = zero_output
+    nn = adaptive_nn_controller.AdaptiveNNController
+    nn._calc_e_v = zero_output
+    nn.DoCalcTimeDerivatives = zero_derivatives
+    observer = momentum_observer.MomentumObserver
+    observer._write_sampled_update = lambda self, context, out: None
+    observer._terms = lambda self, context: (np.zeros(self._n), np.zeros(self._n))
+    observer.DoCalcTimeDerivatives = zero_derivatives
+    admittance.SampledAdmittanceModel._deviation = lambda self, context: np.zeros(3 * self._n)
+    compensator = saturation_compensator.SaturationCompensator
+    compensator.xi_dot = lambda self, xi, e_v, delta_tau: np.zeros(self._n)
+    external_torque.ExternalTorqueSource.torque = lambda self, t, x: np.zeros(self._n)
+    task_admittance.DifferentialIKReference._update = lambda self, context, state: None
+    contact_force.RobotContactForce._calc = zero_output
+
+
+def _scenario(name: str, final_time: float):
+    from drake_admittance.scenario import load_scenario, read_scenario_file, shipped_scenario_files
+
+    paths = [p for p in shipped_scenario_files() if name in read_scenario_file(p).names]
+    if not paths:
+        raise SystemExit(f"floor.py: no shipped scenario named '{name}'")
+    _, scenario = load_scenario(paths[0], name)
+    scenario.final_time = final_time
+    scenario.transient = 0.0  # metrics only; any horizon is valid
+    return scenario
+
+
+def _run(simulator, final_time: float) -> dict:
+    simulator.Initialize()
+    start = time.process_time()
+    simulator.AdvanceTo(final_time)
+    cpu = time.process_time() - start
+    integrator = simulator.get_integrator()
+    return {"cpu_s": cpu, "steps": integrator.get_num_steps_taken(),
+            "evaluations": integrator.get_num_derivative_evaluations()}
+
+
+def _diagram_run(name: str, final_time: float, stub: bool) -> dict:
+    from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+
+    from drake_admittance.run import build
+
+    if stub:
+        _no_python_work()
+    scenario = _scenario(name, final_time)
+    handles = build(scenario)
+    simulator = Simulator(handles.diagram)
+    ApplySimulatorConfig(scenario.simulator, simulator)
+    handles.initialize(simulator.get_mutable_context())
+    row = _run(simulator, final_time)
+    row["state_sizes"] = [
+        s.num_continuous_states() for s in handles.diagram.GetSystems()
+        if s.num_continuous_states() > 0
+    ]
+    return row
+
+
+def _reference(name: str, final_time: float) -> dict:
+    sys.path.insert(0, str(HERE))
+    from run_benchmarks import _reference_run
+
+    figures = _reference_run(_scenario(name, final_time))
+    return {"cpu_s": figures["wall_time_s"],
+            "steps": round(figures["steps_per_sim_s"] * final_time),
+            "evaluations": round(figures["derivatives_per_sim_s"] * final_time)}
+
+
+def _integrator_only(name: str, final_time: float, sizes: list[int], step: float) -> dict:
+    from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource, Integrator
+
+    scenario = _scenario(name, final_time)
+    builder = DiagramBuilder()
+    for size in sizes:
+        integrator = builder.AddSystem(Integrator(size))
+        source = builder.AddSystem(ConstantVectorSource(np.full(size, 1e-3)))
+        builder.Connect(source.get_output_port(), integrator.get_input_port())
+    simulator = Simulator(builder.Build())
+    integrator = ResetIntegratorFromFlags(
+        simulator, scenario.simulator.integration_scheme, step)
+    integrator.set_fixed_step_mode(True)
+    return _run(simulator, final_time)
+
+
+def _one(kind: str, name: str, final_time: float, extra: str) -> dict:
+    if kind == "shipped":
+        return _diagram_run(name, final_time, stub=False)
+    if kind == "stubbed":
+        return _diagram_run(name, final_time, stub=True)
+    if kind == "reference":
+        return _reference(name, final_time)
+    sizes, step = json.loads(extra)
+    return _integrator_only(name, final_time, sizes, step)
+
+
+def _measure(kind: str, name: str, final_time: float, extra: str = "") -> dict:
+    out = subprocess.run(
+        [sys.executable, __file__, "--one", kind, name, str(final_time), extra],
+        check=True, capture_output=True, text=True,
+    ).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("scenario", nargs="?", help="name of a shipped scenario")
+    parser.add_argument("--final-time", type=float, default=3.0, help="simulated time [s]")
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--one", nargs=4, help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    if args.one:
+        kind, name, final_time, extra = args.one
+        print(json.dumps(_one(kind, name, float(final_time), extra)))
+        return 0
+    if args.scenario is None:
+        parser.error("a scenario name is required")
+    _scenario(args.scenario, args.final_time)  # a clear error for an unknown name
+    name, T = args.scenario, args.final_time
+    best: dict[str, dict] = {}
+    for _ in range(max(1, args.repeats)):
+        for kind in ("shipped", "stubbed", "reference"):
+            row = _measure(kind, name, T)
+            if kind not in best or row["cpu_s"] < best[kind]["cpu_s"]:
+                best[kind] = row
+        shipped = best["shipped"]
+        extra = json.dumps([shipped["state_sizes"], T / max(shipped["steps"], 1)])
+        row = _measure("integrator", name, T, extra)
+        if "integrator" not in best or row["cpu_s"] < best["integrator"]["cpu_s"]:
+            best["integrator"] = row
+    shipped = best["shipped"]
+    print(f"{name}, {T:g} s simulated, best of {args.repeats} (CPU time); continuous "
+          f"states {shipped['state_sizes']}")
+    print(f"{'':22s} {'steps':>7s} {'evals':>7s} {'µs/step':>8s} {'µs/eval':>8s} {'RTF':>7s}")
+    labels = {"shipped": "shipped", "stubbed": "no Python work",
+              "reference": "C++ reference", "integrator": "C++ integrator only"}
+    for kind, label in labels.items():
+        row = best[kind]
+        per_step = 1e6 * row["cpu_s"] / max(row["steps"], 1)
+        per_eval = 1e6 * row["cpu_s"] / row["evaluations"] if row["evaluations"] else float("nan")
+        print(f"{label:22s} {row['steps']:7d} {row['evaluations']:7d} {per_step:8.1f} "
+              f"{per_eval:8.1f} {T / row['cpu_s']:7.2f}")
+    stub = best["stubbed"]
+    per_eval = stub["cpu_s"] / stub["evaluations"]
+    bound = T / (per_eval * shipped["evaluations"])
+    print(f"bound on the shipped run's real-time factor with no Python work: {bound:.2f} "
+          f"(its {shipped['evaluations']} evaluations at {1e6 * per_eval:.1f} µs each)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
