@@ -126,7 +126,7 @@ def _reference(name: str, final_time: float) -> dict:
     sys.path.insert(0, str(HERE))
     from run_benchmarks import _reference_run
 
-    figures = _reference_run(_scenario(name, final_time))
+    figures = _reference_run(_scenario(name, final_time), clock=time.process_time)
     return {"cpu_s": figures["wall_time_s"],
             "steps": round(figures["steps_per_sim_s"] * final_time),
             "evaluations": round(figures["derivatives_per_sim_s"] * final_time)}

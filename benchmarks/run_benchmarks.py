@@ -27,11 +27,12 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 
 
-def _reference_run(scenario) -> dict:
+def _reference_run(scenario, clock=time.perf_counter) -> dict:
     """The scenario's plant, obstacle and trajectory under Drake's C++
     InverseDynamicsController (PID on the full nominal model), its command
     held by a C++ ZeroOrderHold when the scenario's controller is sampled
-    (so both take the same integrator steps between samples)."""
+    (so both take the same integrator steps between samples). ``clock``
+    times the run (its "wall_time_s"): wall time unless told otherwise."""
     from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
     from pydrake.systems.controllers import InverseDynamicsController
     from pydrake.systems.framework import DiagramBuilder
@@ -76,9 +77,9 @@ def _reference_run(scenario) -> dict:
     q0 = np.asarray(scenario.q0 or handles.spec.q0, dtype=float)
     plant.SetPositions(plant.GetMyMutableContextFromRoot(context), q0 * np.ones(n))
     simulator.Initialize()
-    start = time.perf_counter()
+    start = clock()
     simulator.AdvanceTo(scenario.final_time)
-    wall = time.perf_counter() - start
+    wall = clock() - start
     integrator = simulator.get_integrator()
     return _figures(scenario.final_time, wall, integrator.get_num_steps_taken(),
                     integrator.get_num_derivative_evaluations())
