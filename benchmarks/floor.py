@@ -9,12 +9,16 @@ Four measurements, each in a fresh process, CPU time, the best of
 Performance):
 
 - ``shipped``: the scenario as it is;
-- ``no Python work``: the same diagram, but every callback of the project's
-  Python systems (controllers, observer, sampled admittance model,
-  compensator, external torque, task-space IK, contact force) returns at
-  once with zero or held values. Drake still calls them, evaluates their
-  ports and runs their events, so this is the cost of the diagram's
-  structure: what no optimization of the Python code can go below. The
+- ``no Python work``: the same diagram, but the callbacks that do the
+  Python systems' work return at once with zero or held values: the
+  controllers' torque, sample and e_v, the NN weights' derivative, the
+  observer's sample, model terms and derivative, the sampled admittance
+  model, the compensator's right-hand side, the external torque, the
+  task-space IK update and the contact force (the NN weights' norm, logged
+  every 5 ms, and the task-space pose and wrench estimate still compute).
+  Drake still calls them, evaluates their ports and runs their events, so
+  this is the cost of the diagram's structure: what no optimization of
+  that Python code can go below. The
   closed loop changes (zero or frozen commands), so only the cost per step
   and per evaluation are meaningful; the bound on the real-time factor
   applies that cost to the shipped run's steps and evaluations;
