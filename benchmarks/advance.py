@@ -13,6 +13,7 @@ line); build and initialization are left out.
 from __future__ import annotations
 
 import argparse
+import math
 
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
@@ -25,6 +26,8 @@ def main(argv=None) -> int:
     parser.add_argument("scenario", help="name of a shipped scenario")
     parser.add_argument("final_time", type=float, help="simulated time T [s]")
     args = parser.parse_args(argv)
+    if not (math.isfinite(args.final_time) and args.final_time > 0):
+        parser.error(f"final_time: must be a finite time > 0, got {args.final_time:g}")
     paths = [p for p in shipped_scenario_files() if args.scenario in read_scenario_file(p).names]
     if not paths:
         parser.error(f"no shipped scenario named '{args.scenario}'")

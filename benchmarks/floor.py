@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import subprocess
 import sys
 import time
@@ -186,10 +187,14 @@ def main(argv=None) -> int:
         return 0
     if args.scenario is None:
         parser.error("a scenario name is required")
+    if not (math.isfinite(args.final_time) and args.final_time > 0):
+        parser.error(f"--final-time: must be a finite time > 0, got {args.final_time:g}")
+    if args.repeats < 1:
+        parser.error(f"--repeats: must be at least 1, got {args.repeats}")
     _scenario(args.scenario, args.final_time)  # a clear error for an unknown name
     name, T = args.scenario, args.final_time
     best: dict[str, dict] = {}
-    for _ in range(max(1, args.repeats)):
+    for _ in range(args.repeats):
         for kind in ("shipped", "stubbed", "reference"):
             row = _measure(kind, name, T)
             if kind not in best or row["cpu_s"] < best[kind]["cpu_s"]:

@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import copy
 import json
+import math
 import os
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -175,13 +176,24 @@ def main(argv=None) -> int:
                         help="skip the C++ reference runs: the total wall time is then "
                              "that of the scenarios alone")
     args = parser.parse_args(argv)
+    if args.final_time is not None and not (math.isfinite(args.final_time)
+                                            and args.final_time > 0):
+        parser.error(f"--final-time: must be a finite time > 0, got {args.final_time:g}")
+    if args.jobs < 1:
+        parser.error(f"--jobs: must be at least 1, got {args.jobs}")
 
     tasks = []
+    known = set()
     for path in shipped_scenario_files():
         for name in read_scenario_file(path).names:
+            known.add(name)
             if not args.only or name in args.only:
                 tasks.append((str(path), name, args.accuracy_check, args.final_time,
                               not args.no_reference))
+    unknown = [name for name in args.only or [] if name not in known]
+    if unknown:
+        parser.error(f"--only: no shipped scenario named '{unknown[0]}' "
+                     f"(drake-admittance list shows them)")
     # Longest first (contact scenarios, then by length), so that the last
     # job to finish is a short one; the table keeps the files' order.
     order = sorted(range(len(tasks)), key=lambda i: _expected_cost(tasks[i]), reverse=True)

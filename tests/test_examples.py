@@ -100,3 +100,21 @@ def test_floor_script_stubs_the_python_work_and_keeps_the_steps():
     bad = subprocess.run([sys.executable, str(script), "no_such_scenario"],
                          capture_output=True, text=True, timeout=120)
     assert bad.returncode != 0 and "no shipped scenario named 'no_such_scenario'" in bad.stderr
+
+
+def test_benchmark_scripts_refuse_bad_arguments_in_one_line():
+    benchmarks = Path(__file__).resolve().parents[1] / "benchmarks"
+    cases = [
+        (["advance.py", "planar_no_saturation", "-1"], "final_time: must be a finite time > 0"),
+        (["floor.py", "planar_no_saturation", "--repeats", "0"], "--repeats: must be at least 1"),
+        (["floor.py", "planar_no_saturation", "--final-time", "nan"],
+         "--final-time: must be a finite time > 0"),
+        (["run_benchmarks.py", "--jobs", "0"], "--jobs: must be at least 1"),
+        (["run_benchmarks.py", "--only", "nope"], "--only: no shipped scenario named 'nope'"),
+    ]
+    for args, message in cases:
+        result = subprocess.run([sys.executable, str(benchmarks / args[0]), *args[1:]],
+                                capture_output=True, text=True, timeout=120)
+        assert result.returncode == 2, (args, result.stderr)
+        assert message in result.stderr.strip().splitlines()[-1], (args, result.stderr)
+        assert "Traceback" not in result.stderr
