@@ -9,6 +9,12 @@ from drake_admittance.adaptive_nn_controller import (
     NetworkGains,
 )
 from drake_admittance.admittance import AdmittanceConfig, JointAdmittance
+from drake_admittance.external_torque import (
+    ConstantTorque,
+    ExternalTorqueSource,
+    LinearStateTorque,
+    SinusoidalTorque,
+)
 from drake_admittance.momentum_observer import MomentumObserver, MomentumObserverConfig
 from drake_admittance.plant import BAXTER
 from drake_admittance.saturation_compensator import (
@@ -69,6 +75,30 @@ def test_trajectory_with_no_or_one_term(terms):
                 "a_d": np.full(2, -4 * a * np.sin(2 * t + 0.1))}
     for name, value in expected.items():
         np.testing.assert_allclose(system.GetOutputPort(name).Eval(context), value, atol=1e-14)
+
+
+# ----------------------------------------------------------- external torque
+
+
+@pytest.mark.parametrize("config, law", [
+    (LinearStateTorque(a=[0.3, -0.1], b=[0.2, 0.5], t_on=1.0, t_off=2.0),
+     lambda t, q, v: np.array([0.3, -0.1]) * v + np.array([0.2, 0.5]) * q),
+    (ConstantTorque(value=[1.5, -2.0], t_on=0.0, t_off=2.0),
+     lambda t, q, v: np.array([1.5, -2.0])),
+    (SinusoidalTorque(amplitude=[1.0, 0.4], frequency=[2.0, 3.0], t_on=1.0),
+     lambda t, q, v: np.array([1.0, 0.4]) * np.sin(np.array([2.0, 3.0]) * (t - 1.0))),
+])
+def test_external_torque_follows_its_law_inside_its_window_only(config, law):
+    source = ExternalTorqueSource(2, config)
+    context = source.CreateDefaultContext()
+    q, v = np.array([0.7, -1.2]), np.array([2.0, 0.25])
+    source.GetInputPort("x").FixValue(context, np.concatenate([q, v]))
+    for t in (0.0, 0.5, 1.0, 1.3, 1.999, 2.0, 5.0):
+        context.SetTime(t)
+        inside = config.t_on <= t < config.t_off
+        expected = law(t, q, v) if inside else np.zeros(2)
+        np.testing.assert_allclose(source.GetOutputPort("tau_ext").Eval(context), expected,
+                                   rtol=0, atol=1e-15, err_msg=f"t = {t}")
 
 
 # ------------------------------------------------------------------ observer
