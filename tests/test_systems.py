@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from pydrake.systems.framework import DiagramBuilder
 
 from drake_admittance.adaptive_nn_controller import (
     AdaptiveNNConfig,
@@ -17,6 +18,7 @@ from drake_admittance.external_torque import (
 )
 from drake_admittance.momentum_observer import MomentumObserver, MomentumObserverConfig
 from drake_admittance.plant import BAXTER
+from drake_admittance.saturation import SaturationConfig, add_saturation
 from drake_admittance.saturation_compensator import (
     SaturationCompensator,
     SaturationCompensatorConfig,
@@ -75,6 +77,30 @@ def test_trajectory_with_no_or_one_term(terms):
                 "a_d": np.full(2, -4 * a * np.sin(2 * t + 0.1))}
     for name, value in expected.items():
         np.testing.assert_allclose(system.GetOutputPort(name).Eval(context), value, atol=1e-14)
+
+
+# ---------------------------------------------------------------- saturation
+
+
+@pytest.mark.parametrize("enabled", [True, False])
+def test_saturation_stage_clips_and_reports_the_clipped_part(enabled):
+    builder = DiagramBuilder()
+    config = SaturationConfig(enabled=enabled, tau_min=[-2.2, -5.0, -1.0],
+                              tau_max=[2.2, 5.0, 3.0])
+    stage = add_saturation(builder, 3, config)
+    builder.ExportInput(stage.tau_input, "tau")
+    builder.ExportOutput(stage.tau_sat_output, "tau_sat")
+    builder.ExportOutput(stage.delta_tau_output, "delta_tau")
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    for tau in ([3.0, -7.5, 0.5], [-2.2, 5.0, -4.0], [0.0, 0.0, 0.0]):
+        tau = np.array(tau)
+        diagram.GetInputPort("tau").FixValue(context, tau)
+        sat = np.clip(tau, [-2.2, -5.0, -1.0], [2.2, 5.0, 3.0]) if enabled else tau
+        np.testing.assert_array_equal(diagram.GetOutputPort("tau_sat").Eval(context), sat)
+        # Δτ = Sat(τ) − τ (eq. 29): negative where the command exceeds the upper limit.
+        np.testing.assert_array_equal(diagram.GetOutputPort("delta_tau").Eval(context),
+                                      sat - tau)
 
 
 # ----------------------------------------------------------- external torque
