@@ -7,6 +7,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
+from drake_admittance.contact_force import RobotContactForce
 from drake_admittance.plant import (
     BAXTER,
     ContactConfig,
@@ -157,6 +158,7 @@ def test_contact_force_sign_body_and_generalized_force():
     hand = plant.GetBodyByName("left_hand").index()
     world = plant.world_body().index()
     tau_expected = np.zeros(7)
+    f_expected = np.zeros(3)
     touched = set()
     for k in range(results.num_point_pair_contacts()):
         info = results.point_pair_contact_info(k)
@@ -173,9 +175,16 @@ def test_contact_force_sign_body_and_generalized_force():
             plant_context, JacobianWrtVariable.kV, body.body_frame(), p_BoC_B,
             plant.world_frame(), plant.world_frame())
         tau_expected += J.T @ f_W
+        f_expected += f_W
         # The box top pushes the robot up.
         assert f_W[2] > 0
     assert touched == {hand}
+    # RobotContactForce (the logged contact force) is the net force on the robot.
+    summing = RobotContactForce(plant)
+    summing_context = summing.CreateDefaultContext()
+    summing.get_input_port().FixValue(summing_context, results)
+    np.testing.assert_allclose(summing.get_output_port().Eval(summing_context), f_expected,
+                               rtol=1e-12, atol=1e-12)
     tau_port = diagram.GetOutputPort("tau_ext").Eval(context)
     np.testing.assert_allclose(tau_port, tau_expected, rtol=1e-9, atol=1e-9)
     assert np.abs(tau_port).max() > 1.0
