@@ -18,7 +18,7 @@ import math
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
 from drake_admittance.run import build
-from drake_admittance.scenario import load_scenario, read_scenario_file, shipped_scenario_files
+from drake_admittance.scenario import load_scenario, shipped_scenario_file
 
 
 def main(argv=None) -> int:
@@ -28,10 +28,10 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     if not (math.isfinite(args.final_time) and args.final_time > 0):
         parser.error(f"final_time: must be a finite time > 0, got {args.final_time:g}")
-    paths = [p for p in shipped_scenario_files() if args.scenario in read_scenario_file(p).names]
-    if not paths:
+    path = shipped_scenario_file(args.scenario)
+    if path is None:
         parser.error(f"no shipped scenario named '{args.scenario}'")
-    _, scenario = load_scenario(paths[0], args.scenario)
+    _, scenario = load_scenario(path, args.scenario)
     handles = build(scenario)
     simulator = Simulator(handles.diagram)
     ApplySimulatorConfig(scenario.simulator, simulator)

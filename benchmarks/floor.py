@@ -86,12 +86,12 @@ def _no_python_work() -> None:
 
 
 def _scenario(name: str, final_time: float):
-    from drake_admittance.scenario import load_scenario, read_scenario_file, shipped_scenario_files
+    from drake_admittance.scenario import load_scenario, shipped_scenario_file
 
-    paths = [p for p in shipped_scenario_files() if name in read_scenario_file(p).names]
-    if not paths:
+    path = shipped_scenario_file(name)
+    if path is None:
         raise SystemExit(f"floor.py: no shipped scenario named '{name}'")
-    _, scenario = load_scenario(paths[0], name)
+    _, scenario = load_scenario(path, name)
     scenario.final_time = final_time
     scenario.transient = 0.0  # metrics only; any horizon is valid
     return scenario

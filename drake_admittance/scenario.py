@@ -376,6 +376,14 @@ def shipped_scenario_files() -> list[Path]:
     return sorted(scenarios_dir().glob("*.yaml"))
 
 
+def shipped_scenario_file(name: str) -> Path | None:
+    """The shipped scenario file that defines scenario ``name``, or None."""
+    for path in shipped_scenario_files():
+        if name in read_scenario_file(path).names:
+            return path
+    return None
+
+
 def resolve_scenario_path(arg: str | None) -> Path:
     """An existing file path, else a shipped file named ``arg`` (with or
     without ``.yaml``); None gives the default shipped file.
