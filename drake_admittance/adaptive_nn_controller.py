@@ -350,8 +350,7 @@ class AdaptiveNNController(ControllerBase):
 
     def _calc_e_v(self, context, output) -> None:
         if self.sample_period > 0:
-            # From the sample's errors: the features are not needed.
-            output.SetFromVector(self._error_terms(self.signals(context))[1])
+            super()._calc_e_v(context, output)  # the sample's errors: no features needed
         else:
             output.SetFromVector(self._signal_terms_cache.Eval(context)[1])
 
