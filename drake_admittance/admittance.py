@@ -79,7 +79,6 @@ class JointAdmittance(Diagram):
                 f"admittance.form: must be one of {', '.join(ADMITTANCE_FORMS)}, "
                 f"got '{config.form}'"
             )
-        self._n = n
         self._form = config.form
         M_d = per_joint(config.M_d, n, "admittance.M_d")
         C_d = per_joint(config.C_d, n, "admittance.C_d")

@@ -330,12 +330,11 @@ class TaskSpaceAdmittance(Diagram):
             gains = [np.concatenate([a, b]) for a, b in zip(gains, rot, strict=True)]
         for g, name in zip(gains, ("M_d", "C_d", "K_d"), strict=True):
             require_positive(g, f"{where}.{name}")
-        self._M, self._C, self._K = gains
+        M, C, self._K = gains
         k = 6 if rotational else 3
-        self._k = k
         builder = DiagramBuilder()
         self._model = builder.AddNamedSystem("model", LinearSystem(
-            *admittance_state_space(self._M, self._C, self._K, f_size)))
+            *admittance_state_space(M, C, self._K, f_size)))
         desired = builder.AddNamedSystem(
             "desired", Multiplexer([3, 3, 3] + ([9] if rotational else [])))
         adder = builder.AddNamedSystem("add_desired", Adder(2, 3 * k))
