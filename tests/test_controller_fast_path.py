@@ -105,11 +105,12 @@ def test_nn_controller_matches_the_documented_equations(case, period):
         assert_close(tau_k, law.tau)
         assert_close(forcing_k, law.forcing)
         if period > 0:
-            # The sampling event holds [s_k, τ_k, forcing_k] of the inputs at t_k,
-            # with the weights at t_k; later inputs and weights leave the
-            # torque and the forcing unchanged.
+            # The sampling event holds [s_k, forcing_k] and τ_k of the inputs
+            # at t_k, with the weights at t_k; later inputs and weights leave
+            # the torque and the forcing unchanged.
             assert_close(context.get_discrete_state(0).value(),
-                         np.concatenate([signals, law.tau, law.forcing]))
+                         np.concatenate([signals, law.forcing]))
+            assert_close(ctrl.held_torque(context), law.tau)
             u_next = random_inputs(rng, n)
             fix(ctrl, context, u_next)
             w_next = rng.normal(size=w.size)
@@ -117,11 +118,12 @@ def test_nn_controller_matches_the_documented_equations(case, period):
             assert_close(ctrl.GetOutputPort("tau").Eval(context), law.tau)
             assert_close(ctrl.EvalTimeDerivatives(context).CopyToVector(),
                          ref(u, w_next).weight_rates)
-            sample = ctrl.EvalUniquePeriodicDiscreteUpdate(context).get_vector(0).value()
+            update = ctrl.EvalUniquePeriodicDiscreteUpdate(context)
             signals_next = np.concatenate([u_next["x"], u_next["q_r"], u_next["v_r"],
                                            u_next["a_r"]])
-            assert_close(sample, np.concatenate([signals_next, ref(u_next, w_next).tau,
-                                                 ref(u_next, w_next).forcing]))
+            assert_close(update.get_vector(0).value(),
+                         np.concatenate([signals_next, ref(u_next, w_next).forcing]))
+            assert_close(update.get_vector(1).value(), ref(u_next, w_next).tau)
 
 
 @pytest.mark.parametrize("m", [1, 2, 7, 10])
@@ -197,8 +199,9 @@ def test_model_based_controllers_sample_their_torque(kind, planar_model):
         fix(continuous, cc, u)
         signals = np.concatenate([u["x"], u["q_r"], u["v_r"], u["a_r"]])
         tau = continuous.GetOutputPort("tau").Eval(cc)
-        sample = sampled.EvalUniquePeriodicDiscreteUpdate(cs).get_vector(0).value()
-        np.testing.assert_array_equal(sample, np.concatenate([signals, tau]))
+        update = sampled.EvalUniquePeriodicDiscreteUpdate(cs)
+        np.testing.assert_array_equal(update.get_vector(0).value(), signals)
+        np.testing.assert_array_equal(update.get_vector(1).value(), tau)
         # errors() is eq. (25).
         err = continuous.errors(cc)
         K = np.array([8.0, 6.0])

@@ -182,9 +182,8 @@ def test_discrete_plant_applies_the_command_of_its_own_sample():
             plant.GetMyContextFromRoot(context))
         gravity = handles.nominal.gravity(
             plant.GetPositions(plant.GetMyContextFromRoot(context)))
-        update = controller.EvalUniquePeriodicDiscreteUpdate(
-            controller.GetMyContextFromRoot(context)).get_vector(0).value()
-        held_tau = update[5 * 7:6 * 7]
+        held_tau = controller.EvalUniquePeriodicDiscreteUpdate(
+            controller.GetMyContextFromRoot(context)).get_vector(1).value()
         np.testing.assert_allclose(actuation, held_tau + gravity, rtol=1e-12, atol=1e-12)
 
 

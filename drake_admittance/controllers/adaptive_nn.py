@@ -233,12 +233,22 @@ class AdaptiveNNController(ControllerBase):
             np.repeat(gains[k][0] * gains[k][1], size // n)
             for k, size in zip("DCG", self._sizes, strict=True)
         ])
-        # Per period: e^{−a δt} and (1 − e^{−a δt})/a are those of this δt.
-        self._step_cache = (None, None, None)
         if not self._per_period:
             self.DeclareContinuousState(num_weights)
         else:
-            # Ŵ at the context's time, for the torque, the sample and the norms.
+            # Per period the weights are held in the row layout Ŵ_row
+            # [n, 2nm + m], with their rates a = Θδ and the learning rates
+            # Θ per entry in the same layout; the torque is then Ŵ_row r and
+            # the forcing (Θ e_v) ⊗ r, with no gather.
+            self._decay_row = self._decay.take(self._row_index)
+            self._theta_row = np.concatenate([
+                np.repeat(self._theta_rows[b][:, None], width, axis=1)
+                for b, width in enumerate((n * m, n * m, m))], axis=1)
+            # e^{−a δt} and (1 − e^{−a δt})/a for δt = h, and for the last
+            # other δt.
+            self._coefficients_h = self._propagation_coefficients(sample_period)
+            self._coefficients_other = (None, None)
+            # Ŵ_row at the context's time, for the torque, the sample and the norms.
             self._weights_cache = self.DeclareCacheEntry(
                 description="weights at the context's time",
                 value_producer=ValueProducer(
@@ -266,18 +276,6 @@ class AdaptiveNNController(ControllerBase):
             ),
             prerequisites_of_calc=self.signal_tickets(),
         )
-        if self.direct_output:
-            # The errors and features at the present inputs, for the direct
-            # torque and, at the sampling event, for the held forcing.
-            self._input_terms_cache = self.DeclareCacheEntry(
-                description="errors and RBF features at the present inputs",
-                value_producer=ValueProducer(
-                    allocate=lambda: AbstractValue.Make(object()),
-                    calc=lambda context, value: value.set_value(self._compute_signal_terms(
-                        context, self._read_signals(context))),
-                ),
-                prerequisites_of_calc=self._tickets(self._x, self._q_r, self._v_r, self._a_r),
-            )
         self.DeclareVectorOutputPort(
             "weights_norm",
             3,
@@ -307,28 +305,53 @@ class AdaptiveNNController(ControllerBase):
         exact solution from the held [F_k, Ŵ(t_k), t_k]."""
         if not self._per_period:
             return context.get_continuous_state_vector().value()
+        w = np.empty(self._num_weights)
+        w[self._row_index] = self._weights_cache.Eval(context)
+        return w
+
+    def _row_weights(self, context) -> np.ndarray:
+        """Ŵ_row [n, 2nm + m] at the context's time (see
+        :meth:`_compute_signal_terms`)."""
+        if not self._per_period:
+            return context.get_continuous_state_vector().value().take(self._row_index)
         return self._weights_cache.Eval(context)
 
     def _propagated_weights(self, context) -> np.ndarray:
-        W = self._num_weights
+        W, shape = self._num_weights, self._row_index.shape
         held = self.held(context)
-        return self.propagate_weights(held[W:2 * W], held[:W], context.get_time() - held[2 * W])
+        decay, gain = self._coefficients(context.get_time() - held[2 * W])
+        forcing, w = held[:W].reshape(shape), held[W:2 * W].reshape(shape)
+        return decay * w + gain * forcing
+
+    def _propagation_coefficients(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """(e^{−a dt}, (1 − e^{−a dt})/a) per weight in the row layout (dt
+        where a = 0)."""
+        a_dt = self._decay_row * dt
+        gain = np.full_like(a_dt, dt)
+        positive = a_dt > 0
+        gain[positive] = -np.expm1(-a_dt[positive]) / self._decay_row[positive]
+        return np.exp(-a_dt), gain
+
+    def _coefficients(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        h = self.sample_period
+        if abs(dt - h) <= 1e-9 * h:
+            return self._coefficients_h
+        cached_dt, coefficients = self._coefficients_other
+        if cached_dt != dt:
+            coefficients = self._propagation_coefficients(dt)
+            self._coefficients_other = (dt, coefficients)
+        return coefficients
 
     def propagate_weights(self, w: np.ndarray, forcing: np.ndarray, dt: float) -> np.ndarray:
         """ŵ(t + dt) = e^{−a dt} ŵ(t) + (1 − e^{−a dt})/a · F, a = Θδ per
-        weight (dt F where a = 0): the update laws solved exactly with the
-        forcing F held."""
-        if dt == 0.0:
-            return w.copy()
-        cached_dt, decay, gain = self._step_cache
-        if cached_dt != dt:
-            a_dt = self._decay * dt
-            decay = np.exp(-a_dt)
-            gain = np.full_like(a_dt, dt)
-            positive = a_dt > 0
-            gain[positive] = -np.expm1(-a_dt[positive]) / self._decay[positive]
-            self._step_cache = (dt, decay, gain)
-        return decay * w + gain * forcing
+        weight (dt F where a = 0), for weights and forcing flattened like the
+        continuous state: the update laws solved exactly with the forcing F
+        held."""
+        a_dt = self._decay * dt
+        gain = np.full_like(a_dt, dt)
+        positive = a_dt > 0
+        gain[positive] = -np.expm1(-a_dt[positive]) / self._decay[positive]
+        return np.exp(-a_dt) * w + gain * forcing
 
     def unpack(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         n, m = self._n, self._m
@@ -389,41 +412,39 @@ class AdaptiveNNController(ControllerBase):
             terms = self._compute_signal_terms(context, signals)
         return self._torque(context, *terms)
 
-    def calc_sample(self, context, signals: np.ndarray) -> tuple[np.ndarray, ...]:
-        held = np.empty(self._n + self._num_weights)
-        self._write_held(context, signals, held)
-        return held[: self._n], held[self._n :]
+    def _step(self, context, signals: np.ndarray) -> tuple:
+        """(signals, τ, e_v, r, Ŵ_row) of the law at ``signals`` and the
+        weights at the context's time."""
+        e_q, e_v, r = self._compute_signal_terms(context, signals)
+        w = self._row_weights(context)
+        return signals, self._tracking_torque(context, self._gains, e_q, e_v, w @ r), e_v, r, w
 
-    def _write_held(self, context, signals: np.ndarray, out: np.ndarray) -> None:
-        # τ_k, then the update laws' forcing written in place (per period:
-        # then Ŵ(t_k) and t_k).
-        n = self._n
-        if self.direct_output:
-            # The terms and τ_k the direct output computed at these inputs.
-            terms = self._input_terms_cache.Eval(context)
-            tau = self._direct_tau_cache.Eval(context)
-        else:
-            terms = self._compute_signal_terms(context, signals)
-            tau = None
+    def _present_law(self, context) -> tuple:
+        return self._step(context, self._read_signals(context))
+
+    def calc_sample(self, context, signals: np.ndarray) -> tuple[np.ndarray, ...]:
+        _, tau, e_v, r, _ = self._step(context, signals)
+        return tau, self._forcing(e_v, r)
+
+    def _write_held(self, context, present: tuple, tau: np.ndarray, out: np.ndarray) -> None:
+        # τ_k, then the update laws' forcing written in place (per period, in
+        # the row layout, then Ŵ_row(t_k) and t_k).
+        _, tau_k, e_v, r, w = present if self.direct_output else self._step(context, present[0])
+        tau[:] = tau_k
         if not self._per_period:
-            out[:n] = self._torque(context, *terms) if tau is None else tau
-            self._forcing(*terms[1:], out=out[n:])
+            self._forcing(e_v, r, out=out)
             return
         W = self._num_weights
-        w = self._weight_vector(context)
-        out[:n] = self._torque(context, *terms, w=w) if tau is None else tau
-        self._forcing(*terms[1:], out=out[n:n + W])
-        out[n + W:n + 2 * W] = w
-        out[n + 2 * W] = context.get_time()
+        forcing = out[:W].reshape(self._row_index.shape)
+        np.multiply(self._theta_row, e_v[:, None], out=forcing)
+        forcing *= r
+        out[W:2 * W] = w.ravel()
+        out[2 * W] = context.get_time()
 
-    def _direct_torque(self, context) -> np.ndarray:
-        return self._torque(context, *self._input_terms_cache.Eval(context))
-
-    def _torque(self, context, e_q, e_v, r, w: np.ndarray | None = None) -> np.ndarray:
-        if w is None:
-            w = self._weight_vector(context)
+    def _torque(self, context, e_q, e_v, r) -> np.ndarray:
         # D̂ α̇ + Ĉ α + Ĝ = Ŵ_row r.
-        return self._tracking_torque(context, self._gains, e_q, e_v, w.take(self._row_index) @ r)
+        return self._tracking_torque(context, self._gains, e_q, e_v,
+                                     self._row_weights(context) @ r)
 
     def _calc_e_v(self, context, output) -> None:
         if self.sample_period > 0:

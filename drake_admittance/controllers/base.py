@@ -27,8 +27,8 @@ then depends on its state between samples, so the control law's high gains
 no longer make the continuous dynamics stiff; the price is the discrete
 loop's own stability limit (``tracking_law.sampled_loop_factors``;
 docs/paper.md, Sampled-data controller).
-Discrete state: [s_k (5n), τ_k (n)], and whatever a subclass holds with
-them.
+Discrete state: two groups, [s_k (5n), whatever a subclass holds with it]
+and τ_k (n); the ``tau`` output port is the second group itself.
 
 **Direct output** (``direct_output``, for a discrete-time plant whose time
 step is the control period). A discrete plant steps at t_k from the values
@@ -74,11 +74,13 @@ class ControllerBase(LeafSystem):
         self._tau_ext_hat = self.DeclareVectorInputPort("tau_ext_hat", n)
         self._xi = self.DeclareVectorInputPort("xi", n)
         if self._sample_period > 0:
-            # [s_k (5n), τ_k (n), what a subclass holds too (held_size)], and
-            # with direct output t_k.
+            # Two groups: [s_k (5n), what a subclass holds too (held_size),
+            # and with direct output t_k], and τ_k (n), which the ``tau``
+            # (or ``tau_held``) output port reads without a Python call.
             self._held_size = held_size
-            self._sample_size = 6 * n + held_size + (1 if self._direct_output else 0)
+            self._sample_size = 5 * n + held_size + (1 if self._direct_output else 0)
             self._sample_index = self.DeclareDiscreteState(self._sample_size)
+            self._tau_index = self.DeclareDiscreteState(n)
             self.DeclarePeriodicDiscreteUpdateEvent(
                 self._sample_period, 0.0, self._update_sample
             )
@@ -109,36 +111,41 @@ class ControllerBase(LeafSystem):
             self._v_r.Eval(context), self._a_r.Eval(context),
         ])
 
-    def _sample_now(self, context) -> np.ndarray:
-        sample = np.empty(self._sample_size)
-        self._write_sample(context, sample)
-        return sample
-
-    def _write_sample(self, context, sample: np.ndarray) -> None:
-        """Writes the sample [s_k, τ_k, held entries] of this context into
-        ``sample``: s_k from the inputs, the rest by :meth:`_write_held`."""
-        signals = self._read_signals(context)
+    def _write_sample(self, context, sample: np.ndarray, tau: np.ndarray) -> None:
+        """Writes the sample [s_k, held entries] of this context into
+        ``sample`` and τ_k into ``tau``: s_k from the inputs (with direct
+        output, the law at the present inputs computed them), the rest by
+        :meth:`_write_held`."""
         n = self._n
-        sample[: 5 * n] = signals
-        end = 6 * n + self._held_size
-        if self._direct_output and end == 6 * n:
-            sample[5 * n:end] = self._direct_tau_cache.Eval(context)  # τ_k: the law now
-        else:
-            self._write_held(context, signals, sample[5 * n:end])
+        end = 5 * n + self._held_size
         if self._direct_output:
+            present = self._present_cache.Eval(context)
+            sample[: 5 * n] = present[0]
+            self._write_held(context, present, tau, sample[5 * n:end])
             sample[end] = context.get_time()
+        else:
+            signals = self._read_signals(context)
+            sample[: 5 * n] = signals
+            self._write_held(context, (signals,), tau, sample[5 * n:end])
 
-    def _write_held(self, context, signals: np.ndarray, out: np.ndarray) -> None:
-        """Writes [τ_k, held entries] at ``signals`` into ``out``, from
-        :meth:`calc_sample` (a subclass may write them in place instead)."""
+    def _write_held(self, context, present: tuple, tau: np.ndarray, out: np.ndarray) -> None:
+        """Writes τ_k into ``tau`` and the held entries into ``out``, from
+        :meth:`calc_sample` at the signals ``present[0]`` (with direct output
+        ``present`` is :meth:`_present_law`'s result, τ_k its second entry;
+        a subclass may write them in place instead)."""
+        if self._direct_output and out.size == 0:
+            tau[:] = present[1]
+            return
+        parts = self.calc_sample(context, present[0])
+        tau[:] = parts[0]
         start = 0
-        for part in self.calc_sample(context, signals):
+        for part in parts[1:]:
             out[start : start + part.size] = part
             start += part.size
         if start != out.size:
             raise ValueError(
-                f"{self.get_name()}: calc_sample gave {start} entries, "
-                f"the sample holds {out.size}"
+                f"{self.get_name()}: calc_sample gave {start + tau.size} entries, "
+                f"the sample holds {out.size + tau.size}"
             )
 
     def calc_sample(self, context, signals: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -147,20 +154,28 @@ class ControllerBase(LeafSystem):
         return (self.calc_torque(context, signals),)
 
     def held(self, context) -> np.ndarray:
-        """The subclass's held entries (after τ_k) of the sample."""
-        start = 6 * self._n
+        """The subclass's held entries of the sample (after s_k)."""
+        start = 5 * self._n
         return context.get_discrete_state(self._sample_index).value()[
             start:start + self._held_size]
 
+    def held_torque(self, context) -> np.ndarray:
+        """τ_k, the command the last sampling event computed and holds."""
+        return context.get_discrete_state(self._tau_index).value()
+
     def _update_sample(self, context, discrete_state) -> None:
-        self._write_sample(context, discrete_state.get_mutable_value(self._sample_index))
+        self._write_sample(context, discrete_state.get_mutable_value(self._sample_index),
+                           discrete_state.get_mutable_value(self._tau_index))
 
     def initialize_sample(self, context) -> None:
         """Sets s_k and τ_k from this context's inputs, as the sampling
         event at t = 0 does (the diagram calls it after setting the plant
         state, so derivatives evaluated before the first step agree)."""
         if self._sample_period > 0:
-            context.SetDiscreteState(self._sample_index, self._sample_now(context))
+            sample, tau = np.empty(self._sample_size), np.empty(self._n)
+            self._write_sample(context, sample, tau)
+            context.SetDiscreteState(self._sample_index, sample)
+            context.SetDiscreteState(self._tau_index, tau)
 
     def _declare_outputs(self, tau_prerequisites) -> None:
         """Declares ``tau`` with the given prerequisites (in sampled-data
@@ -168,30 +183,26 @@ class ControllerBase(LeafSystem):
         only."""
         if self._direct_output:
             tau_prerequisites = set(tau_prerequisites) | {
-                self.discrete_state_ticket(self._sample_index), self.time_ticket()}
+                self.discrete_state_ticket(self._sample_index),
+                self.discrete_state_ticket(self._tau_index), self.time_ticket()}
             # The law at the present inputs, for the output at a sample time
             # and for the sampling event there.
-            self._direct_tau_cache = self.DeclareCacheEntry(
+            self._present_cache = self.DeclareCacheEntry(
                 description="the control law at the present inputs",
                 value_producer=ValueProducer(
-                    allocate=lambda: AbstractValue.Make(np.zeros(self._n)),
-                    calc=lambda context, value: value.set_value(self._direct_torque(context)),
+                    allocate=lambda: AbstractValue.Make(object()),
+                    calc=lambda context, value: value.set_value(self._present_law(context)),
                 ),
                 prerequisites_of_calc=set(tau_prerequisites),
             )
-        elif self._sample_period > 0:
-            tau_prerequisites = {self.discrete_state_ticket(self._sample_index)}
-        self.DeclareVectorOutputPort(
-            "tau", self._n, self._calc_tau, prerequisites_of_calc=set(tau_prerequisites)
-        )
-        if self._direct_output:
             self.DeclareVectorOutputPort(
-                "tau_held", self._n,
-                lambda context, output: output.SetFromVector(
-                    context.get_discrete_state(self._sample_index).value()[
-                        5 * self._n:6 * self._n]),
-                prerequisites_of_calc={self.discrete_state_ticket(self._sample_index)},
-            )
+                "tau", self._n, self._calc_tau, prerequisites_of_calc=tau_prerequisites)
+            self.DeclareStateOutputPort("tau_held", self._tau_index)
+        elif self._sample_period > 0:
+            self.DeclareStateOutputPort("tau", self._tau_index)
+        else:
+            self.DeclareVectorOutputPort(
+                "tau", self._n, self._calc_tau, prerequisites_of_calc=set(tau_prerequisites))
         self.DeclareVectorOutputPort(
             "e_v",
             self._n,
@@ -247,23 +258,21 @@ class ControllerBase(LeafSystem):
         (for a discrete plant; see the module docstring)."""
         return self._direct_output
 
-    def _direct_torque(self, context) -> np.ndarray:
-        """τ of the law at the present inputs (direct output)."""
-        return self.calc_torque(context, self._read_signals(context))
+    def _present_law(self, context) -> tuple:
+        """(signals, τ) of the law at the present inputs (direct output); a
+        subclass may add what its sampling event holds besides."""
+        signals = self._read_signals(context)
+        return signals, self.calc_torque(context, signals)
 
     def _calc_tau(self, context, output) -> None:
         if self._direct_output:
             # At the next sample time, before its event: the law now (τ_k);
             # else the τ held (between samples, e.g. an integrator's stages).
-            sample = context.get_discrete_state(self._sample_index).value()
-            if context.get_time() >= sample[-1] + (1.0 - 1e-6) * self._sample_period:
-                output.SetFromVector(self._direct_tau_cache.Eval(context))
+            t_k = context.get_discrete_state(self._sample_index).value()[-1]
+            if context.get_time() >= t_k + (1.0 - 1e-6) * self._sample_period:
+                output.SetFromVector(self._present_cache.Eval(context)[1])
                 return
-            output.SetFromVector(sample[5 * self._n:6 * self._n])
-        elif self._sample_period > 0:
-            output.SetFromVector(
-                context.get_discrete_state(self._sample_index).value()[5 * self._n:6 * self._n]
-            )
+            output.SetFromVector(context.get_discrete_state(self._tau_index).value())
         else:
             output.SetFromVector(self.calc_torque(context))
 
