@@ -218,6 +218,47 @@ def test_sampled_admittance_equals_the_continuous_one_under_a_held_input():
         np.testing.assert_allclose(q_r[t][:3], q_r[t][3:], rtol=1e-7, atol=1e-9)
 
 
+@pytest.mark.parametrize("form", ["MCK", "CK"])
+def test_discrete_time_admittance_equals_the_closed_form_at_every_sample(form):
+    # Drake's discrete LinearSystem (for a discrete plant) and the closed-form
+    # SampledAdmittanceModel, fed one held sine: equal at the sample times,
+    # where the plant and the controller read them.
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource, LinearSystem, Sine, ZeroOrderHold
+
+    builder = DiagramBuilder()
+    sine = builder.AddSystem(Sine(np.array([3.0, -2.0, 5.0]), np.array([7.0, 11.0, 3.0]),
+                                  np.zeros(3), 3))
+    hold = builder.AddSystem(ZeroOrderHold(H, 3))
+    builder.Connect(sine.get_output_port(0), hold.get_input_port())
+    zero = builder.AddSystem(ConstantVectorSource(np.zeros(3)))
+    pair = []
+    for discrete_time in (True, False):
+        system = builder.AddSystem(JointAdmittance(
+            3, AdmittanceConfig(form=form, **ADMITTANCE), sample_period=H,
+            discrete_time=discrete_time))
+        assert system.discrete_time == discrete_time
+        for name in ("q_d", "v_d", "a_d"):
+            builder.Connect(zero.get_output_port(), system.GetInputPort(name))
+        builder.Connect(hold.get_output_port(), system.GetInputPort("tau_ext_hat"))
+        pair.append(system)
+    assert isinstance(pair[0].GetSubsystemByName("model"), LinearSystem)
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    simulator.Initialize()
+    for k in (1, 2, 3, 50, 777):
+        simulator.AdvanceTo(k * H)  # before the events at t_k
+        outputs = [s.GetOutputPort(name).Eval(s.GetMyContextFromRoot(context))
+                   for s in pair for name in ("q_r", "v_r", "a_r")]
+        if k == 777:
+            assert np.abs(outputs[0]).max() > 1e-2
+        scale = max(np.abs(x).max() for x in outputs[3:])
+        np.testing.assert_allclose(np.concatenate(outputs[:3]), np.concatenate(outputs[3:]),
+                                   rtol=0, atol=1e-12 * scale, err_msg=f"k = {k}")
+
+
 def test_diagram_solves_the_admittance_in_closed_form_when_the_estimate_is_held():
     base = {"plant": PlantConfig(robot="planar"), "gravity_compensation": False,
             "control_period": H, "admittance": AdmittanceConfig()}
@@ -228,6 +269,10 @@ def test_diagram_solves_the_admittance_in_closed_form_when_the_estimate_is_held(
     assert live.systems["admittance"].sample_period == 0.0
     continuous = build_diagram(DiagramConfig(**{**base, "control_period": 0.0}))
     assert continuous.systems["admittance"].sample_period == 0.0
+    assert not held.discrete_time
+    discrete = build_diagram(DiagramConfig(**{**base, "plant": PlantConfig(
+        robot="planar", time_step=H)})).systems["admittance"]
+    assert discrete.sample_period == H and discrete.discrete_time
 
 
 def test_sampled_gravity_compensation_holds_gravity(baxter_model):
@@ -348,7 +393,7 @@ def test_every_controller_samples_and_holds(controller):
                            q0=[0.1, 0.0])
     handles = build_diagram(config)
     ctrl = handles.systems["controller"]
-    assert ctrl.sample_period == H and ctrl.num_discrete_state_groups() == 1
+    assert ctrl.sample_period == H and ctrl.num_discrete_state_groups() == 2
     log = simulate(handles, final_time=0.05)
     assert log.num_steps <= 1.1 * 0.05 / (H / 4)  # one step between log events
     # The logged command is constant over each period (a log sample at

@@ -418,7 +418,8 @@ def _add_admittance(b: _Builder, controller: System, estimate_is_held: bool) -> 
     and estimate inputs. Wires: ``q_r``, ``v_r``, ``a_r`` (q_d, v_d, a_d
     without admittance) and the task-space form's ``f_hat``, ``x_r``,
     ``x_d``, ``sigma_min``. The joint admittance is solved per period in
-    closed form when the estimate is held."""
+    closed form when the estimate is held, as Drake's discrete-time
+    ``LinearSystem`` when the plant steps with the sampled loop."""
     config = b.config
     period = config.control_period
 
@@ -431,7 +432,8 @@ def _add_admittance(b: _Builder, controller: System, estimate_is_held: bool) -> 
                 sample_period=period)
         if config.admittance is not None:
             return JointAdmittance(b.n, config.admittance,
-                                   sample_period=period if estimate_is_held else 0.0)
+                                   sample_period=period if estimate_is_held else 0.0,
+                                   discrete_time=b.direct)
         return None
 
     admittance = b.add_slot("admittance", make)

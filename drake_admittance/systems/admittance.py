@@ -75,6 +75,16 @@ class JointAdmittance(Diagram):
     :class:`SampledAdmittanceModel`, the same model solved in closed form
     per period (no continuous state), with the same output.
 
+    With ``discrete_time`` as well (a discrete plant that steps with the
+    sampled loop), the ``model`` is Drake's discrete-time ``LinearSystem``
+    with the same closed form (:func:`sampled_state_space`): state
+    z_k = x_{k−1}, z_{k+1} = Φ z_k + Γ τ̂_k and output
+    [e, ė, ë] = CΦ z_k + (CΓ + D) τ̂_k, which at every sample time is the
+    output of :class:`SampledAdmittanceModel`, computed in C++. Between
+    samples it shows the next sample's value, as the discrete plant shows
+    its next state. Its state starts at zero, which is the closed form's
+    zero start with τ̂(0) = 0 (the observer starts at a zero estimate).
+
     Ports (n joints): inputs ``q_d`` [n, rad], ``v_d`` [n, rad/s], ``a_d``
     [n, rad/s²], ``tau_ext_hat`` [n, N·m]; outputs ``q_r`` [n, rad], ``v_r``
     [n, rad/s], ``a_r`` [n, rad/s²].
@@ -83,7 +93,8 @@ class JointAdmittance(Diagram):
     the discrete ``[x_k, t_k]`` instead (see :class:`SampledAdmittanceModel`).
     """
 
-    def __init__(self, n: int, config: AdmittanceConfig, sample_period: float = 0.0):
+    def __init__(self, n: int, config: AdmittanceConfig, sample_period: float = 0.0,
+                 discrete_time: bool = False):
         super().__init__()
         self._form = config.form
         M_d = per_joint(config.M_d, n)
@@ -92,7 +103,12 @@ class JointAdmittance(Diagram):
         # The K form has no state: there is nothing to sample.
         self._sample_period = float(sample_period) if self._form != "K" else 0.0
         builder = DiagramBuilder()
-        if self._sample_period > 0:
+        self._discrete_time = bool(discrete_time) and self._sample_period > 0
+        if self._discrete_time:
+            model = LinearSystem(
+                *sampled_state_space(self._form, M_d, C_d, K_d, self._sample_period),
+                time_period=self._sample_period)
+        elif self._sample_period > 0:
             model = SampledAdmittanceModel(self._form, M_d, C_d, K_d, self._sample_period)
         else:
             model = LinearSystem(*state_space(self._form, M_d, C_d, K_d))
@@ -118,6 +134,11 @@ class JointAdmittance(Diagram):
     def sample_period(self) -> float:
         """h [s]; 0 in continuous time (and always for the K form)."""
         return self._sample_period
+
+    @property
+    def discrete_time(self) -> bool:
+        """Whether the sampled model is Drake's discrete ``LinearSystem``."""
+        return self._discrete_time
 
 
 def state_space(form: str, M_d: np.ndarray, C_d: np.ndarray, K_d: np.ndarray):
@@ -206,50 +227,13 @@ class SampledAdmittanceModel(LeafSystem):
         return self._sample_period
 
     def _propagator(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        """(Φ, Γ) of the closed-form solution over dt ≥ 0 (class docstring):
-        x(t_k + dt) = Φ x(t_k) + Γ τ̂ per joint, with Φ [n, 2, 2] and Γ [n, 2]
-        for MCK, or Φ, Γ [n] for CK."""
-        if self._form == "CK":
-            decay = np.exp(-(self._K_d / self._C_d) * dt)
-            return decay, (1.0 - decay) / self._K_d
-        k, c = self._K_d / self._M_d, self._C_d / self._M_d
-        # exp(A dt) = e^{s dt} [f I + g (A − s I)] with s = −c/2 the mean of
-        # A's eigenvalues s ± d, d² = c²/4 − k: f = cosh(d dt), g = sinh(d dt)/d
-        # (cos and sin/ω for d = iω).
-        s = -0.5 * c
-        d2 = s * s - k
-        w = np.sqrt(np.abs(d2))
-        wt = w * dt
-        small = wt < 1e-4
-        safe_w = np.where(small, 1.0, w)
-        f = np.where(d2 > 0, np.cosh(wt), np.cos(wt))
-        g = np.where(d2 > 0, np.sinh(wt), np.sin(wt)) / safe_w
-        # Near d = 0: cosh/cos ≈ 1 + d²dt²/2, sinh/d ≈ dt (1 + d²dt²/6).
-        f = np.where(small, 1.0 + 0.5 * d2 * dt * dt, f)
-        g = np.where(small, dt * (1.0 + d2 * dt * dt / 6.0), g)
-        scale = np.exp(s * dt)
-        Phi = np.empty((self._n, 2, 2))
-        Phi[:, 0, 0] = scale * (f - s * g)
-        Phi[:, 0, 1] = scale * g
-        Phi[:, 1, 0] = -scale * k * g
-        Phi[:, 1, 1] = scale * (f - (c + s) * g)
-        # Γ = A⁻¹ (Φ − I) b, b = [0, 1/M_d], A⁻¹ = [[−c, −1], [k, 0]] / k.
-        Gamma = np.empty((self._n, 2))
-        Gamma[:, 0] = (-c * Phi[:, 0, 1] - (Phi[:, 1, 1] - 1.0)) / (k * self._M_d)
-        Gamma[:, 1] = Phi[:, 0, 1] / self._M_d
-        return Phi, Gamma
+        return closed_form_propagator(self._form, self._M_d, self._C_d, self._K_d, dt)
 
     def _solution_matrix(self, dt: float) -> np.ndarray:
         """P(dt) [3n, s + n] with [e, ė, ë](t_k + dt) = P(dt) [x_k, τ̂] for the
         state x_k (s entries) held at t_k and a constant τ̂: x(t_k + dt) =
         Φ x_k + Γ τ̂ and y = C x + D τ̂, so P = [CΦ, CΓ + D]."""
-        Phi, Gamma = self._propagator(dt)
-        if self._form == "CK":
-            Phi_x, Gamma_x = np.diag(Phi), np.diag(Gamma)
-        else:
-            Phi_x = np.block([[np.diag(Phi[:, 0, 0]), np.diag(Phi[:, 0, 1])],
-                              [np.diag(Phi[:, 1, 0]), np.diag(Phi[:, 1, 1])]])
-            Gamma_x = np.vstack([np.diag(Gamma[:, 0]), np.diag(Gamma[:, 1])])
+        Phi_x, Gamma_x = _block_propagator(self._form, *self._propagator(dt))
         return np.hstack([self._C @ Phi_x, self._C @ Gamma_x + self._D])
 
     def _deviation(self, context) -> np.ndarray:
@@ -275,3 +259,63 @@ class SampledAdmittanceModel(LeafSystem):
     def _start_at_context_time(self, context, discrete_state) -> None:
         # The held state stays; its time becomes the start time.
         discrete_state.get_mutable_value(self._held_index)[-1] = context.get_time()
+
+
+def closed_form_propagator(form: str, M_d: np.ndarray, C_d: np.ndarray,
+                           K_d: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """(Φ, Γ) of the MCK or CK model's closed-form solution over dt ≥ 0
+    under a constant τ̂ (see :class:`SampledAdmittanceModel`):
+    x(t_k + dt) = Φ x(t_k) + Γ τ̂ per joint, with Φ [n, 2, 2] and Γ [n, 2]
+    for MCK, or Φ, Γ [n] for CK."""
+    if form == "CK":
+        decay = np.exp(-(K_d / C_d) * dt)
+        return decay, (1.0 - decay) / K_d
+    k, c = K_d / M_d, C_d / M_d
+    # exp(A dt) = e^{s dt} [f I + g (A − s I)] with s = −c/2 the mean of
+    # A's eigenvalues s ± d, d² = c²/4 − k: f = cosh(d dt), g = sinh(d dt)/d
+    # (cos and sin/ω for d = iω).
+    s = -0.5 * c
+    d2 = s * s - k
+    w = np.sqrt(np.abs(d2))
+    wt = w * dt
+    small = wt < 1e-4
+    safe_w = np.where(small, 1.0, w)
+    f = np.where(d2 > 0, np.cosh(wt), np.cos(wt))
+    g = np.where(d2 > 0, np.sinh(wt), np.sin(wt)) / safe_w
+    # Near d = 0: cosh/cos ≈ 1 + d²dt²/2, sinh/d ≈ dt (1 + d²dt²/6).
+    f = np.where(small, 1.0 + 0.5 * d2 * dt * dt, f)
+    g = np.where(small, dt * (1.0 + d2 * dt * dt / 6.0), g)
+    scale = np.exp(s * dt)
+    Phi = np.empty((K_d.size, 2, 2))
+    Phi[:, 0, 0] = scale * (f - s * g)
+    Phi[:, 0, 1] = scale * g
+    Phi[:, 1, 0] = -scale * k * g
+    Phi[:, 1, 1] = scale * (f - (c + s) * g)
+    # Γ = A⁻¹ (Φ − I) b, b = [0, 1/M_d], A⁻¹ = [[−c, −1], [k, 0]] / k.
+    Gamma = np.empty((K_d.size, 2))
+    Gamma[:, 0] = (-c * Phi[:, 0, 1] - (Phi[:, 1, 1] - 1.0)) / (k * M_d)
+    Gamma[:, 1] = Phi[:, 0, 1] / M_d
+    return Phi, Gamma
+
+
+def sampled_state_space(form: str, M_d: np.ndarray, C_d: np.ndarray, K_d: np.ndarray,
+                        h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(A, B, C, D) of the discrete-time system z_{k+1} = A z_k + B τ̂_k,
+    [e, ė, ë]_k = C z_k + D τ̂_k with z_k = x(t_{k−1}): A = Φ(h), B = Γ(h),
+    C = C_c Φ(h), D = C_c Γ(h) + D_c, where (C_c, D_c) are the continuous
+    model's output matrices (:func:`state_space`) and Φ, Γ its closed-form
+    propagator over one period (:func:`closed_form_propagator`)."""
+    _, _, C_c, D_c = state_space(form, M_d, C_d, K_d)
+    Phi, Gamma = closed_form_propagator(form, M_d, C_d, K_d, h)
+    Phi_x, Gamma_x = _block_propagator(form, Phi, Gamma)
+    return Phi_x, Gamma_x, C_c @ Phi_x, C_c @ Gamma_x + D_c
+
+
+def _block_propagator(form: str, Phi: np.ndarray, Gamma: np.ndarray
+                      ) -> tuple[np.ndarray, np.ndarray]:
+    """Φ, Γ per joint as matrices on the model's state ([e, ė] or e)."""
+    if form == "CK":
+        return np.diag(Phi), np.diag(Gamma)
+    Phi_x = np.block([[np.diag(Phi[:, 0, 0]), np.diag(Phi[:, 0, 1])],
+                      [np.diag(Phi[:, 1, 0]), np.diag(Phi[:, 1, 1])]])
+    return Phi_x, np.vstack([np.diag(Gamma[:, 0]), np.diag(Gamma[:, 1])])
