@@ -113,9 +113,9 @@ def test_sampled_observer_integrates_the_past_period_and_holds_the_residual(baxt
     # A sample at t = 0 with p̂ off the momentum; then the one at t = h.
     p_0, g_0 = terms(x_0)
     p_hat_0 = p_0 + RNG.normal(scale=0.1, size=n)
-    held = context.get_discrete_state_vector().CopyToVector()
+    held = context.get_discrete_state(0).CopyToVector()
     held[:n] = p_hat_0
-    context.SetDiscreteState(held)
+    context.SetDiscreteState(0, held)
     x_1 = x_0 + RNG.normal(scale=0.05, size=2 * n)
     obs.GetInputPort("x").FixValue(context, x_1)
     context.SetTime(H)

@@ -272,7 +272,7 @@ def test_sample_difference_of_mass_matrices_against_autodiff():
 
     for t in (0.3, 1.0, 2.2, 4.0):
         p, coriolis_t, G, D = model.observer_terms_from_samples(
-            q(t), v(t), model.mass_matrix(q(t - H)), H)
+            np.concatenate([q(t), v(t)]), model.mass_matrix(q(t - H)), H)
         np.testing.assert_allclose(D, model.mass_matrix(q(t)), rtol=1e-14)
         np.testing.assert_allclose(p, D @ v(t), rtol=1e-14)
         error = np.abs(coriolis_t - model.kinetic_energy_gradient(q(t), v(t))).max()

@@ -97,18 +97,18 @@ class NominalModel:
         D_dot_v = ((D_plus - D_minus) @ v) * (speed / (2.0 * eps))
         return p, D_dot_v - C_v, G
 
-    def observer_terms_from_samples(self, q: np.ndarray, v: np.ndarray,
-                                    D_previous: np.ndarray, dt: float
+    def observer_terms_from_samples(self, x: np.ndarray, D_previous: np.ndarray, dt: float
                                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(p, Cᵀ q̇, G, D(q)) at one state of a sampled trajectory, with
-        Ḋ ≈ (D(q) − D_previous)/dt, the backward difference of the mass
-        matrices of two successive samples dt apart, instead of the two
-        extra mass matrices of :meth:`observer_terms`: one mass matrix per
-        sample. Its error, (dt/2) D̈ q̇ to first order, is of the order of
-        the sampled observer's own: holding the model terms over a period
-        (see ``MomentumObserver``)."""
+        """(p, Cᵀ q̇, G, D(q)) at one state x = [q, q̇] of a sampled
+        trajectory, with Ḋ ≈ (D(q) − D_previous)/dt, the backward difference
+        of the mass matrices of two successive samples dt apart, instead of
+        the two extra mass matrices of :meth:`observer_terms`: one mass
+        matrix per sample. Its error, (dt/2) D̈ q̇ to first order, is of the
+        order of the sampled observer's own: holding the model terms over a
+        period (see ``MomentumObserver``)."""
         plant, context = self.plant, self._context
-        plant.SetPositionsAndVelocities(context, np.concatenate([q, v]))
+        plant.SetPositionsAndVelocities(context, x)
+        v = x[self.n:]
         D = plant.CalcMassMatrix(context)
         p = D @ v
         G = -plant.CalcGravityGeneralizedForces(context)

@@ -90,8 +90,9 @@ class MomentumObserver(LeafSystem):
         τ̂_ext  = r_k = K_p (p(x_k) − p̂(t_k)),
 
     the solution of dp̂/dt = c + K_p (p_{k−1} − p̂) over [t_{k−1}, t_k].
-    Discrete state [p̂, p(x_k), g(x_k), r_k, t_k] (4n + 1); no continuous
-    state. Per period that is one set of mass matrices, bias and gravity
+    Discrete state: [p̂, p(x_k), g(x_k), t_k] (3n + 1) and r_k (n), a
+    group of its own that the output port reads without a Python call; no
+    continuous state. Per period that is one set of mass matrices, bias and gravity
     terms, and nothing in the derivative evaluations. Drake evaluates every
     sampling event at t_k from the state before the events, so a controller
     sampling at t_k reads r_{k−1}: the feed-forward is one period (1 ms)
@@ -102,7 +103,7 @@ class MomentumObserver(LeafSystem):
     direct output, see ``controllers.base``) the torque the plant applies
     over [t_k, t_{k+1}) is the input's value at t_k itself, so the observer
     samples τ_a at t_k with x_k and integrates the next period with it;
-    discrete state [p̂, p(x_k), g(x_k), r_k, t_k, τ_a(t_k)] (5n + 1).
+    the first group is then [p̂, p(x_k), g(x_k), t_k, τ_a(t_k)] (4n + 1).
 
     With ``coriolis_transpose: sample_difference`` (sampled mode only) the
     Ḋ q̇ of g(x_k) is (D(q_k) − D(q_{k−1})) q̇_k / h, from the mass matrix
@@ -128,19 +129,21 @@ class MomentumObserver(LeafSystem):
         self._tau = self.DeclareVectorInputPort("tau_applied", n)
         self._sample_period = float(sample_period)
         self._hold_tau = bool(hold_applied_torque) and self._sample_period > 0
-        # The sampled state: [p̂, p, g, r, t_k], then τ_a if held, then D(q_k)
-        # for the sample difference.
-        self._tau_start = 4 * n + 1
+        # The sampled state: [p̂, p, g, t_k], then τ_a if held, then D(q_k)
+        # for the sample difference; and r_k.
+        self._tau_start = 3 * n + 1
         self._D_start = self._tau_start + (n if self._hold_tau else 0)
         self._sample_size = self._D_start + (n * n if self._sample_difference else 0)
         if self._sample_period > 0:
             self._held_index = self.DeclareDiscreteState(self._sample_size)
+            self._estimate_index = self.DeclareDiscreteState(n)
             self.DeclarePeriodicDiscreteUpdateEvent(
                 self._sample_period, 0.0,
                 lambda context, state: self._write_sampled_update(
-                    context, state.get_mutable_value(self._held_index)),
+                    context, state.get_mutable_value(self._held_index),
+                    state.get_mutable_value(self._estimate_index)),
             )
-            estimate_prerequisites = {self.discrete_state_ticket(self._held_index)}
+            self.DeclareStateOutputPort("tau_ext_hat", self._estimate_index)
         else:
             self.DeclareContinuousState(n)
             estimate_prerequisites = {self.input_port_ticket(self._x.get_index()),
@@ -155,10 +158,10 @@ class MomentumObserver(LeafSystem):
                 ),
                 prerequisites_of_calc=estimate_prerequisites,
             )
-        self.DeclareVectorOutputPort(
-            "tau_ext_hat", n, self._calc_estimate,
-            prerequisites_of_calc=estimate_prerequisites,
-        )
+            self.DeclareVectorOutputPort(
+                "tau_ext_hat", n, self._calc_estimate,
+                prerequisites_of_calc=estimate_prerequisites,
+            )
 
     @property
     def K_p(self) -> np.ndarray:
@@ -186,23 +189,18 @@ class MomentumObserver(LeafSystem):
         p, coriolis_t, G = self._model.observer_terms(x[:n], x[n:])
         return p, coriolis_t - G - self.friction(x[n:])
 
-    def _sample(self, x: np.ndarray, p_hat: np.ndarray, t: float) -> np.ndarray:
-        """The sampled mode's state [p̂, p(x_k), g(x_k), r_k, t_k] at x_k = x."""
-        sample = np.zeros(self._sample_size)
-        self._write_sample(x, p_hat, t, sample)
-        return sample
-
     def _write_sample(self, x: np.ndarray, p_hat: np.ndarray, t: float, out: np.ndarray,
-                      previous: np.ndarray | None = None) -> None:
-        """Writes the sample at x (the model terms from ``previous``, the
+                      estimate: np.ndarray, previous: np.ndarray | None = None) -> None:
+        """Writes the sample [p̂, p(x_k), g(x_k), t_k] at x = x_k into ``out``
+        and r_k into ``estimate`` (the model terms from ``previous``, the
         last sample, when it is dt > 0 back and the sample difference is on)."""
         n = self._n
         if self._sample_difference:
-            dt = t - previous[4 * n] if previous is not None else 0.0
+            dt = t - previous[3 * n] if previous is not None else 0.0
             if dt > 0:
                 D_previous = previous[self._D_start:].reshape(n, n)
                 p, coriolis_t, G, D = self._model.observer_terms_from_samples(
-                    x[:n], x[n:], D_previous, dt)
+                    x, D_previous, dt)
                 g = coriolis_t - G - self.friction(x[n:])
             else:
                 p, g = self._momentum_and_model_terms(x)
@@ -213,17 +211,17 @@ class MomentumObserver(LeafSystem):
         out[:n] = p_hat
         out[n:2 * n] = p
         out[2 * n:3 * n] = g
-        np.subtract(p, p_hat, out=out[3 * n:4 * n])
-        out[3 * n:4 * n] *= self._K_p
-        out[4 * n] = t
+        out[3 * n] = t
+        np.subtract(p, p_hat, out=estimate)
+        estimate *= self._K_p
 
-    def _write_sampled_update(self, context, out: np.ndarray) -> None:
-        """Writes into ``out`` the state after the sampling event at the
-        context's time: eq. (23) over the past period, then the new
-        sample."""
+    def _write_sampled_update(self, context, out: np.ndarray, estimate: np.ndarray) -> None:
+        """Writes into ``out`` and ``estimate`` the state after the sampling
+        event at the context's time: eq. (23) over the past period, then the
+        new sample."""
         n = self._n
         held = context.get_discrete_state(self._held_index).value()
-        p_hat, p, g, t_last = held[:n], held[n:2 * n], held[2 * n:3 * n], held[4 * n]
+        p_hat, p, g, t_last = held[:n], held[n:2 * n], held[2 * n:3 * n], held[3 * n]
         t = context.get_time()
         tau = (held[self._tau_start:self._tau_start + n] if self._hold_tau
                else self._tau.Eval(context))
@@ -232,7 +230,7 @@ class MomentumObserver(LeafSystem):
         p_hat_now = p + c_over_K + (p_hat - p - c_over_K) * decay
         if self._hold_tau:
             out[self._tau_start:self._tau_start + n] = self._tau.Eval(context)
-        self._write_sample(self._x.Eval(context), p_hat_now, t, out, previous=held)
+        self._write_sample(self._x.Eval(context), p_hat_now, t, out, estimate, previous=held)
 
     def p_hat(self, context) -> np.ndarray:
         """p̂ [n, N·m·s]: the continuous state, or when sampled p̂(t_k) of
@@ -247,7 +245,10 @@ class MomentumObserver(LeafSystem):
         x0 = np.asarray(x0, dtype=float)
         p0 = self.momentum(x0)
         if self._sample_period > 0:
-            context.SetDiscreteState(self._held_index, self._sample(x0, p0, context.get_time()))
+            sample, estimate = np.zeros(self._sample_size), np.zeros(self._n)
+            self._write_sample(x0, p0, context.get_time(), sample, estimate)
+            context.SetDiscreteState(self._held_index, sample)
+            context.SetDiscreteState(self._estimate_index, estimate)
         else:
             context.SetContinuousState(p0)
 
@@ -257,11 +258,7 @@ class MomentumObserver(LeafSystem):
         return g, self._K_p * (p - context.get_continuous_state_vector().value())
 
     def _calc_estimate(self, context, output) -> None:
-        if self._sample_period > 0:
-            n = self._n
-            output.SetFromVector(context.get_discrete_state(self._held_index).value()[3 * n:4 * n])
-        else:
-            output.SetFromVector(self._terms_cache.Eval(context)[1])
+        output.SetFromVector(self._terms_cache.Eval(context)[1])
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
         if self._sample_period > 0:
