@@ -162,7 +162,8 @@ class AdaptiveNNController(ControllerBase):
                (a = 0, i.e. δ = 0: ŵ(t_k) + (t − t_k) F_k),
 
     so the weights are then discrete state [F_k, Ŵ(t_k), t_k] held with the
-    sample, and Ŵ(t) at any t in the period is that formula: the same law,
+    sample (and Ŵ(t_k + h) from it, which the next sample reads), and Ŵ(t)
+    at any t in the period is that formula: the same law,
     solved exactly where the continuous default integrates it to the
     integrator's accuracy. The torque at t_{k+1} uses Ŵ(t_{k+1}) from it,
     as the default uses the integrated Ŵ(t_{k+1}). The integrator then
@@ -185,8 +186,9 @@ class AdaptiveNNController(ControllerBase):
         self._num_weights = num_weights
         self._per_period = config.weight_update == "per_period"
         # Sampled: the forcing term of the update laws is held with s_k; per
-        # period also the weights at t_k and t_k itself.
-        held = 2 * num_weights + 1 if self._per_period else num_weights
+        # period also the weights at t_k, t_k itself and the weights at
+        # t_k + h, where the next sample's law reads them.
+        held = 3 * num_weights + 1 if self._per_period else num_weights
         super().__init__(n, self._gains.K, sample_period, held_size=held,
                          direct_output=direct_output)
         gains = {}
@@ -319,7 +321,11 @@ class AdaptiveNNController(ControllerBase):
     def _propagated_weights(self, context) -> np.ndarray:
         W, shape = self._num_weights, self._row_index.shape
         held = self.held(context)
-        decay, gain = self._coefficients(context.get_time() - held[2 * W])
+        dt = context.get_time() - held[2 * W]
+        h = self.sample_period
+        if abs(dt - h) <= 1e-9 * h:
+            return held[2 * W + 1:].reshape(shape)  # Ŵ(t_k + h), from the event
+        decay, gain = self._coefficients(dt)
         forcing, w = held[:W].reshape(shape), held[W:2 * W].reshape(shape)
         return decay * w + gain * forcing
 
@@ -434,12 +440,17 @@ class AdaptiveNNController(ControllerBase):
         if not self._per_period:
             self._forcing(e_v, r, out=out)
             return
-        W = self._num_weights
-        forcing = out[:W].reshape(self._row_index.shape)
+        W, shape = self._num_weights, self._row_index.shape
+        forcing = out[:W].reshape(shape)
         np.multiply(self._theta_row, e_v[:, None], out=forcing)
         forcing *= r
         out[W:2 * W] = w.ravel()
         out[2 * W] = context.get_time()
+        # Ŵ(t_k + h) = e^{−a h} Ŵ(t_k) + (1 − e^{−a h})/a F_k.
+        decay, gain = self._coefficients_h
+        w_next = out[2 * W + 1:].reshape(shape)
+        np.multiply(decay, w, out=w_next)
+        w_next += gain * forcing
 
     def _torque(self, context, e_q, e_v, r) -> np.ndarray:
         # D̂ α̇ + Ĉ α + Ĝ = Ŵ_row r.

@@ -79,14 +79,15 @@ def tracking_torque(gains: TrackingGains, e_q: np.ndarray, e_v: np.ndarray,
     """Eq. (26): τ = s e_q + model_terms + K_v (e_v + ξ) + robust(e_v) − τ̂_ext
     (the last term only with ``tau_ext_feedforward``; ``tau_ext_hat`` may be
     None then)."""
-    tau = (
-        gains.e_q_coupling * e_q
-        + model_terms
-        + gains.K_v * (e_v + xi)
-        + gains.robust(e_v)
-    )
+    # In place, in the order written (s = 1 multiplies by nothing).
+    tau = e_q + model_terms if gains.e_q_coupling == 1.0 else (
+        gains.e_q_coupling * e_q + model_terms)
+    feedback = np.add(e_v, xi)
+    feedback *= gains.K_v
+    tau += feedback
+    tau += gains.robust(e_v)
     if gains.tau_ext_feedforward:
-        tau = tau - tau_ext_hat
+        tau -= tau_ext_hat
     return tau
 
 
