@@ -116,6 +116,7 @@ def test_nn_controller_matches_the_documented_equations(case, period):
             w_next = rng.normal(size=w.size)
             context.SetContinuousState(w_next)
             assert_close(ctrl.GetOutputPort("tau").Eval(context), law.tau)
+            assert_close(ctrl.GetOutputPort("e_v").Eval(context), law.e_v)
             assert_close(ctrl.EvalTimeDerivatives(context).CopyToVector(),
                          ref(u, w_next).weight_rates)
             update = ctrl.EvalUniquePeriodicDiscreteUpdate(context)
@@ -124,6 +125,7 @@ def test_nn_controller_matches_the_documented_equations(case, period):
             assert_close(update.get_vector(0).value(),
                          np.concatenate([signals_next, ref(u_next, w_next).forcing]))
             assert_close(update.get_vector(1).value(), ref(u_next, w_next).tau)
+            assert_close(update.get_vector(2).value(), ref(u_next, w_next).e_v)
 
 
 @pytest.mark.parametrize("m", [1, 2, 7, 10])
@@ -202,6 +204,8 @@ def test_model_based_controllers_sample_their_torque(kind, planar_model):
         update = sampled.EvalUniquePeriodicDiscreteUpdate(cs)
         np.testing.assert_array_equal(update.get_vector(0).value(), signals)
         np.testing.assert_array_equal(update.get_vector(1).value(), tau)
+        np.testing.assert_array_equal(update.get_vector(2).value(),
+                                      continuous.GetOutputPort("e_v").Eval(cc))
         # errors() is eq. (25).
         err = continuous.errors(cc)
         K = np.array([8.0, 6.0])

@@ -393,7 +393,7 @@ def test_every_controller_samples_and_holds(controller):
                            q0=[0.1, 0.0])
     handles = build_diagram(config)
     ctrl = handles.systems["controller"]
-    assert ctrl.sample_period == H and ctrl.num_discrete_state_groups() == 2
+    assert ctrl.sample_period == H and ctrl.num_discrete_state_groups() == 3
     log = simulate(handles, final_time=0.05)
     assert log.num_steps <= 1.1 * 0.05 / (H / 4)  # one step between log events
     # The logged command is constant over each period (a log sample at

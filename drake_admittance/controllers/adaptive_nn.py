@@ -432,11 +432,13 @@ class AdaptiveNNController(ControllerBase):
         _, tau, e_v, r, _ = self._step(context, signals)
         return tau, self._forcing(e_v, r)
 
-    def _write_held(self, context, present: tuple, tau: np.ndarray, out: np.ndarray) -> None:
-        # τ_k, then the update laws' forcing written in place (per period, in
-        # the row layout, then Ŵ_row(t_k) and t_k).
+    def _write_held(self, context, present: tuple, tau: np.ndarray, e_v_out: np.ndarray,
+                    out: np.ndarray) -> None:
+        # τ_k and e_v, then the update laws' forcing written in place (per
+        # period, in the row layout, then Ŵ_row(t_k) and t_k).
         _, tau_k, e_v, r, w = present if self.direct_output else self._step(context, present[0])
         tau[:] = tau_k
+        e_v_out[:] = e_v
         if not self._per_period:
             self._forcing(e_v, r, out=out)
             return
@@ -458,10 +460,8 @@ class AdaptiveNNController(ControllerBase):
                                      self._row_weights(context) @ r)
 
     def _calc_e_v(self, context, output) -> None:
-        if self.sample_period > 0:
-            super()._calc_e_v(context, output)  # the sample's errors: no features needed
-        else:
-            output.SetFromVector(self._signal_terms_cache.Eval(context)[1])
+        # Continuous time (a sampled controller's e_v is a state output port).
+        output.SetFromVector(self._signal_terms_cache.Eval(context)[1])
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
         # dŴ/dt = F − Θδ Ŵ, with F held (sampled) or written into dŴ/dt first.

@@ -27,8 +27,9 @@ then depends on its state between samples, so the control law's high gains
 no longer make the continuous dynamics stiff; the price is the discrete
 loop's own stability limit (``tracking_law.sampled_loop_factors``;
 docs/paper.md, Sampled-data controller).
-Discrete state: two groups, [s_k (5n), whatever a subclass holds with it]
-and τ_k (n); the ``tau`` output port is the second group itself.
+Discrete state: three groups, [s_k (5n), whatever a subclass holds with
+it], τ_k (n) and e_v at s_k (n); the ``tau`` and ``e_v`` output ports are
+the second and third groups themselves.
 
 **Direct output** (``direct_output``, for a discrete-time plant whose time
 step is the control period). A discrete plant steps at t_k from the values
@@ -74,13 +75,15 @@ class ControllerBase(LeafSystem):
         self._tau_ext_hat = self.DeclareVectorInputPort("tau_ext_hat", n)
         self._xi = self.DeclareVectorInputPort("xi", n)
         if self._sample_period > 0:
-            # Two groups: [s_k (5n), what a subclass holds too (held_size),
-            # and with direct output t_k], and τ_k (n), which the ``tau``
-            # (or ``tau_held``) output port reads without a Python call.
+            # Three groups: [s_k (5n), what a subclass holds too (held_size),
+            # and with direct output t_k], τ_k (n) and e_v at s_k (n), which
+            # the ``tau`` (or ``tau_held``) and ``e_v`` output ports read
+            # without a Python call.
             self._held_size = held_size
             self._sample_size = 5 * n + held_size + (1 if self._direct_output else 0)
             self._sample_index = self.DeclareDiscreteState(self._sample_size)
             self._tau_index = self.DeclareDiscreteState(n)
+            self._e_v_index = self.DeclareDiscreteState(n)
             self.DeclarePeriodicDiscreteUpdateEvent(
                 self._sample_period, 0.0, self._update_sample
             )
@@ -111,28 +114,31 @@ class ControllerBase(LeafSystem):
             self._v_r.Eval(context), self._a_r.Eval(context),
         ])
 
-    def _write_sample(self, context, sample: np.ndarray, tau: np.ndarray) -> None:
+    def _write_sample(self, context, sample: np.ndarray, tau: np.ndarray,
+                      e_v: np.ndarray) -> None:
         """Writes the sample [s_k, held entries] of this context into
-        ``sample`` and τ_k into ``tau``: s_k from the inputs (with direct
-        output, the law at the present inputs computed them), the rest by
-        :meth:`_write_held`."""
+        ``sample``, τ_k into ``tau`` and e_v at s_k into ``e_v``: s_k from
+        the inputs (with direct output, the law at the present inputs
+        computed them), the rest by :meth:`_write_held`."""
         n = self._n
         end = 5 * n + self._held_size
         if self._direct_output:
             present = self._present_cache.Eval(context)
             sample[: 5 * n] = present[0]
-            self._write_held(context, present, tau, sample[5 * n:end])
+            self._write_held(context, present, tau, e_v, sample[5 * n:end])
             sample[end] = context.get_time()
         else:
             signals = self._read_signals(context)
             sample[: 5 * n] = signals
-            self._write_held(context, (signals,), tau, sample[5 * n:end])
+            self._write_held(context, (signals,), tau, e_v, sample[5 * n:end])
 
-    def _write_held(self, context, present: tuple, tau: np.ndarray, out: np.ndarray) -> None:
-        """Writes τ_k into ``tau`` and the held entries into ``out``, from
-        :meth:`calc_sample` at the signals ``present[0]`` (with direct output
-        ``present`` is :meth:`_present_law`'s result, τ_k its second entry;
-        a subclass may write them in place instead)."""
+    def _write_held(self, context, present: tuple, tau: np.ndarray, e_v: np.ndarray,
+                    out: np.ndarray) -> None:
+        """Writes τ_k into ``tau``, e_v into ``e_v`` and the held entries
+        into ``out``, from :meth:`calc_sample` at the signals ``present[0]``
+        (with direct output ``present`` is :meth:`_present_law`'s result, τ_k
+        its second entry; a subclass may write them in place instead)."""
+        e_v[:] = self._error_terms(present[0])[1]
         if self._direct_output and out.size == 0:
             tau[:] = present[1]
             return
@@ -165,17 +171,19 @@ class ControllerBase(LeafSystem):
 
     def _update_sample(self, context, discrete_state) -> None:
         self._write_sample(context, discrete_state.get_mutable_value(self._sample_index),
-                           discrete_state.get_mutable_value(self._tau_index))
+                           discrete_state.get_mutable_value(self._tau_index),
+                           discrete_state.get_mutable_value(self._e_v_index))
 
     def initialize_sample(self, context) -> None:
         """Sets s_k and τ_k from this context's inputs, as the sampling
         event at t = 0 does (the diagram calls it after setting the plant
         state, so derivatives evaluated before the first step agree)."""
         if self._sample_period > 0:
-            sample, tau = np.empty(self._sample_size), np.empty(self._n)
-            self._write_sample(context, sample, tau)
+            sample, tau, e_v = np.empty(self._sample_size), np.empty(self._n), np.empty(self._n)
+            self._write_sample(context, sample, tau, e_v)
             context.SetDiscreteState(self._sample_index, sample)
             context.SetDiscreteState(self._tau_index, tau)
+            context.SetDiscreteState(self._e_v_index, e_v)
 
     def _declare_outputs(self, tau_prerequisites) -> None:
         """Declares ``tau`` with the given prerequisites (in sampled-data
@@ -203,12 +211,11 @@ class ControllerBase(LeafSystem):
         else:
             self.DeclareVectorOutputPort(
                 "tau", self._n, self._calc_tau, prerequisites_of_calc=set(tau_prerequisites))
-        self.DeclareVectorOutputPort(
-            "e_v",
-            self._n,
-            self._calc_e_v,
-            prerequisites_of_calc=self.signal_tickets(),
-        )
+        if self._sample_period > 0:
+            self.DeclareStateOutputPort("e_v", self._e_v_index)
+        else:
+            self.DeclareVectorOutputPort(
+                "e_v", self._n, self._calc_e_v, prerequisites_of_calc=self.signal_tickets())
 
     def _tracking_torque(self, context, gains: TrackingGains, e_q: np.ndarray,
                          e_v: np.ndarray, model_terms: np.ndarray) -> np.ndarray:
