@@ -16,6 +16,8 @@ benchmarks/README.md):
   model, the compensator's right-hand side, the external torque, the
   task-space IK update and the contact force (the NN weights' norm, logged
   every 5 ms, and the task-space pose and wrench estimate still compute).
+  A sampled controller's ``tau`` and ``e_v`` and the sampled observer's
+  estimate are state output ports, which hold their first sample's values.
   Drake still calls them, evaluates their ports and runs their events, so
   this is the cost of the diagram's structure: what no optimization of
   that Python code can go below. The
@@ -28,7 +30,8 @@ benchmarks/README.md):
   real-time factor;
 - ``study, no Python work``: study mode with the same callbacks emptied,
   the floor of study mode's diagram (the discrete plant's steps, the
-  events and port evaluations that remain);
+  events and port evaluations that remain, and the joint admittance, which
+  study mode runs as Drake's discrete-time ``LinearSystem``);
 - ``C++ reference``: the benchmark's reference diagram (same plant, obstacle
   and trajectory under Drake's C++ ``InverseDynamicsController``);
 - ``C++ integrator only``: Drake's C++ ``Integrator`` systems with the same
@@ -81,7 +84,7 @@ def _no_python_work() -> None:
     nn._calc_e_v = zero_output
     nn.DoCalcTimeDerivatives = zero_derivatives
     observer = momentum_observer.MomentumObserver
-    observer._write_sampled_update = lambda self, context, out: None
+    observer._write_sampled_update = lambda self, context, out, estimate: None
     observer._terms = lambda self, context: (np.zeros(self._n), np.zeros(self._n))
     observer.DoCalcTimeDerivatives = zero_derivatives
     admittance.SampledAdmittanceModel._deviation = lambda self, context: np.zeros(3 * self._n)

@@ -90,7 +90,9 @@ def test_floor_script_stubs_the_python_work_and_keeps_the_steps():
     # compares with the shipped one's.
     assert shipped["state_sizes"] == stubbed["state_sizes"] == [14, 735]
     assert 50 <= stubbed["steps"] <= shipped["steps"] <= 60
-    assert stubbed["evaluations"] == 3 * stubbed["steps"]
+    # Three evaluations per RK3 step, and at most two rejected steps (the
+    # held command of the stubbed controller moves the arm differently).
+    assert 3 * stubbed["steps"] <= stubbed["evaluations"] <= 3 * (stubbed["steps"] + 2)
     result = subprocess.run(
         [sys.executable, str(script), "planar_no_saturation", "--final-time", "0.05",
          "--repeats", "1"], capture_output=True, text=True, timeout=300, check=True)
@@ -102,6 +104,25 @@ def test_floor_script_stubs_the_python_work_and_keeps_the_steps():
     assert bad.returncode != 0 and "no shipped scenario named 'no_such_scenario'" in bad.stderr
 
 
+def test_callbacks_script_times_each_python_callback_of_a_sampled_period():
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "callbacks.py"
+    result = subprocess.run(
+        [sys.executable, str(script), "baxter_admittance", "--scenario-text", "{preset: study}",
+         "--at", "0.01", "--number", "3", "--repeats", "1"],
+        capture_output=True, text=True, timeout=300, check=True)
+    times = {}
+    for line in result.stdout.splitlines()[1:]:
+        label, value, unit = line.rsplit(maxsplit=2)
+        assert unit == "µs"
+        times[label] = float(value)
+    assert set(times) == {"controller law", "controller sample", "observer sample",
+                          "observer model terms", "external torque",
+                          "one port evaluation (unit)", "one 7-entry numpy product (unit)"}
+    assert all(t > 0 for t in times.values()), times
+    # The model terms are part of the observer's sample.
+    assert times["observer model terms"] < times["observer sample"]
+
+
 def test_benchmark_scripts_refuse_bad_arguments_in_one_line():
     benchmarks = Path(__file__).resolve().parents[1] / "benchmarks"
     cases = [
@@ -110,6 +131,9 @@ def test_benchmark_scripts_refuse_bad_arguments_in_one_line():
         (["floor.py", "planar_no_saturation", "--final-time", "nan"],
          "--final-time: must be a finite time > 0"),
         (["run_benchmarks.py", "--jobs", "0"], "--jobs: must be at least 1"),
+        (["callbacks.py", "planar_no_saturation"], "not a sampled scenario"),
+        (["callbacks.py", "baxter_admittance", "--at", "99"],
+         "--at: must be at most the scenario's final_time"),
         (["run_benchmarks.py", "--only", "nope"], "--only: no shipped scenario named 'nope'"),
     ]
     for args, message in cases:
