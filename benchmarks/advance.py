@@ -10,7 +10,9 @@ counts the instructions inside ``Simulator::AdvanceTo`` only (the "Collected"
 line); build and initialization are left out. ``--scenario-text`` merges a
 YAML mapping over the scenario (e.g. ``'{preset: study}'``, see
 docs/study_mode.md); ``--reference`` advances the benchmark's C++ reference
-diagram of the scenario instead (benchmarks/run_benchmarks.py).
+diagram of the scenario instead (benchmarks/run_benchmarks.py);
+``--no-python-work`` empties the project's Python callbacks first, as
+benchmarks/floor.py's "no Python work" rows do (the diagram's own cost).
 """
 
 from __future__ import annotations
@@ -34,9 +36,13 @@ def main(argv=None) -> int:
                         help="YAML mapping merged over the scenario")
     parser.add_argument("--reference", action="store_true",
                         help="advance the C++ reference diagram instead")
+    parser.add_argument("--no-python-work", action="store_true",
+                        help="empty the Python callbacks' work, as floor.py does")
     args = parser.parse_args(argv)
     if not (math.isfinite(args.final_time) and args.final_time > 0):
         parser.error(f"final_time: must be a finite time > 0, got {args.final_time:g}")
+    if args.reference and args.no_python_work:
+        parser.error("--no-python-work: the C++ reference has no Python work")
     path = shipped_scenario_file(args.scenario)
     if path is None:
         parser.error(f"no shipped scenario named '{args.scenario}'")
@@ -50,6 +56,11 @@ def main(argv=None) -> int:
         print(f"{args.scenario} (C++ reference): t = {args.final_time:g} s, "
               f"{round(figures['steps_per_sim_s'] * args.final_time)} steps")
         return 0
+    if args.no_python_work:
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        from floor import _no_python_work
+
+        _no_python_work()
     handles = build(scenario)
     simulator = Simulator(handles.diagram)
     ApplySimulatorConfig(scenario.simulator, simulator)

@@ -73,6 +73,21 @@ def test_advance_script_runs_a_shipped_scenario():
     bad = subprocess.run([sys.executable, str(script), "no_such_scenario", "0.05"],
                          capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and "no shipped scenario named 'no_such_scenario'" in bad.stderr
+    # With the Python work emptied the controller's torque is held at zero,
+    # so the error-controlled steps differ from the shipped run's: the flag
+    # took effect.
+    def steps(*extra):
+        out = subprocess.run(
+            [sys.executable, str(script), "baxter_nn_tracking", "0.02", *extra],
+            capture_output=True, text=True, timeout=120, check=True).stdout
+        assert "baxter_nn_tracking: t = 0.02 s" in out
+        return int(out.split(" steps")[0].rsplit(" ", 1)[1])
+
+    assert steps("--no-python-work") != steps()
+    both = subprocess.run(
+        [sys.executable, str(script), "baxter_nn_tracking", "0.02", "--no-python-work",
+         "--reference"], capture_output=True, text=True, timeout=120)
+    assert both.returncode == 2 and "the C++ reference has no Python work" in both.stderr
 
 
 def test_floor_script_stubs_the_python_work_and_keeps_the_steps():
