@@ -47,8 +47,9 @@ def main(argv=None) -> int:
     if path is None:
         parser.error(f"no shipped scenario named '{args.scenario}'")
     _, scenario = load_scenario(path, args.scenario, args.scenario_text)
+    # The sibling scripts this one borrows from.
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
     if args.reference:
-        sys.path.insert(0, str(Path(__file__).resolve().parent))
         from run_benchmarks import _reference_run
 
         scenario.final_time = args.final_time
@@ -57,7 +58,6 @@ def main(argv=None) -> int:
               f"{round(figures['steps_per_sim_s'] * args.final_time)} steps")
         return 0
     if args.no_python_work:
-        sys.path.insert(0, str(Path(__file__).resolve().parent))
         from floor import _no_python_work
 
         _no_python_work()
