@@ -68,8 +68,7 @@ def _rows(handles, root) -> dict:
         x = np.array(observer.GetInputPort("x").Eval(observer_context))
         n = observer._n
         D = observer._model.mass_matrix(x[:n])
-        rows["observer model terms"] = lambda: observer._model.observer_terms_from_samples(
-            x, D, 1e-3)
+        rows["observer model terms"] = lambda: observer._model.sample_terms(x, D, 1e-3)
     source = handles.systems.get("external_torque")
     if source is not None:
         t = root.get_time()

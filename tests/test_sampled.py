@@ -91,11 +91,14 @@ def test_sampled_controller_holds_torque_and_update_law_forcing():
                                continuous.EvalTimeDerivatives(cc).CopyToVector(), atol=1e-14)
 
 
-def test_sampled_observer_integrates_the_past_period_and_holds_the_residual(baxter_model):
+@pytest.mark.parametrize("coriolis_transpose", ["central_difference", "sample_difference"])
+def test_sampled_observer_integrates_the_past_period_and_holds_the_residual(
+        baxter_model, coriolis_transpose):
     m = baxter_model
     n = m.n
     K_p = np.linspace(1.0, 4.0, n)
-    obs = MomentumObserver(m, MomentumObserverConfig(K_p=K_p.tolist()), sample_period=H)
+    obs = MomentumObserver(m, MomentumObserverConfig(
+        K_p=K_p.tolist(), coriolis_transpose=coriolis_transpose), sample_period=H)
     context = obs.CreateDefaultContext()
     assert context.num_continuous_states() == 0
     x_0 = np.concatenate([RNG.uniform(-1, 1, n), RNG.uniform(-2, 2, n)])
@@ -132,6 +135,25 @@ def test_sampled_observer_integrates_the_past_period_and_holds_the_residual(baxt
     obs.GetInputPort("x").FixValue(context, x_1 + 0.1)
     context.SetTime(1.5 * H)
     np.testing.assert_allclose(obs.GetOutputPort("tau_ext_hat").Eval(context), r_1, atol=1e-12)
+    # The next period integrates from p̂(h) with the model terms of x_1: the
+    # central difference, or the backward one from D(q_0).
+    q_1, v_1 = x_1[:n], x_1[n:]
+    if coriolis_transpose == "sample_difference":
+        D_dot_v = (m.mass_matrix(q_1) - m.mass_matrix(x_0[:n])) @ v_1 / H
+        g_1 = D_dot_v - m.coriolis(q_1, v_1) - m.gravity(q_1) - m.damping * v_1
+    else:
+        g_1 = terms(x_1)[1]
+    p_hat_1 = obs.p_hat(context)
+    x_2 = x_1 + RNG.normal(scale=0.05, size=2 * n)
+    obs.GetInputPort("x").FixValue(context, x_2)
+    context.SetTime(2 * H)
+    apply_sample(obs, context)
+    decay = np.exp(-K_p * H)
+    c = (tau + g_1) / K_p
+    np.testing.assert_allclose(obs.p_hat(context), p_1 + c + (p_hat_1 - p_1 - c) * decay,
+                               rtol=1e-12, atol=1e-12)
+    r_2 = K_p * (terms(x_2)[0] - obs.p_hat(context))
+    np.testing.assert_allclose(obs.GetOutputPort("tau_ext_hat").Eval(context), r_2, atol=1e-12)
 
 
 # An over-damped, a critically damped and an under-damped joint.

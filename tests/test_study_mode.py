@@ -281,6 +281,23 @@ def test_sample_difference_of_mass_matrices_against_autodiff():
         assert error > 1e-8  # a first-order difference, not the exact term
 
 
+def test_sample_terms_are_the_observer_terms_from_samples(baxter_model):
+    """NominalModel.sample_terms (mass matrix and one inverse dynamics with
+    the force elements) against observer_terms_from_samples (mass matrix,
+    gravity and bias term) and the damping: the same p, Cᵀq̇ − G − Bq̇ and D."""
+    m = baxter_model
+    rng = np.random.default_rng(5)
+    for _ in range(4):
+        x = np.concatenate([rng.uniform(-1, 1, m.n), rng.uniform(-2, 2, m.n)])
+        D_previous = m.mass_matrix(x[:m.n] - H * x[m.n:])
+        p, coriolis_t, G, D = m.observer_terms_from_samples(x, D_previous, H)
+        p_fast, g_fast, D_fast = m.sample_terms(x, D_previous, H)
+        g = coriolis_t - G - m.damping * x[m.n:]
+        np.testing.assert_allclose(D_fast, D, rtol=1e-14)
+        np.testing.assert_allclose(p_fast, p, rtol=1e-13, atol=1e-13)
+        np.testing.assert_allclose(g_fast, g, rtol=1e-11, atol=1e-10 * np.abs(g).max())
+
+
 def test_sample_difference_observer_tracks_the_central_one():
     """The sampled observer with the sample difference, on baxter_admittance
     over 1 s: the estimate stays within 1e-3 N·m of the central difference's

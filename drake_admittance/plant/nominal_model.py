@@ -15,6 +15,7 @@ import math
 import numpy as np
 from pydrake.autodiffutils import ExtractGradient, InitializeAutoDiff
 from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import MultibodyForces
 
 from drake_admittance.plant.robot_plant import RobotSpec, joint_damping
 
@@ -38,6 +39,8 @@ class NominalModel:
         self.n = spec.num_joints
         self.damping = joint_damping(plant, spec)
         self._context = plant.CreateDefaultContext()
+        self._forces = MultibodyForces(plant)
+        self._zero_acceleration = np.zeros(self.n)
         self._plant_ad = plant.ToAutoDiffXd()
         self._context_ad = self._plant_ad.CreateDefaultContext()
 
@@ -115,6 +118,30 @@ class NominalModel:
         C_v = plant.CalcBiasTerm(context)
         D_dot_v = ((D - D_previous) @ v) / dt
         return p, D_dot_v - C_v, G, D
+
+    def sample_terms(self, x: np.ndarray, D_previous: np.ndarray, dt: float
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(p, Cᵀ q̇ − G − B q̇, D(q)) at one state x = [q, q̇] of a sampled
+        trajectory: the terms of :meth:`observer_terms_from_samples` as the
+        momentum observer uses them, in two of Drake's computations instead
+        of three. Drake's inverse dynamics at zero acceleration, with the
+        plant's force elements (gravity and the joint damping) as applied
+        forces, is C q̇ − τ_g − τ_damping = C q̇ + G + B q̇, so::
+
+            Cᵀ q̇ − G − B q̇ = Ḋ q̇ − (C q̇ + G + B q̇),
+            Ḋ q̇ ≈ (D(q) q̇ − D_previous q̇) / dt.
+        """
+        plant, context, forces = self.plant, self._context, self._forces
+        plant.SetPositionsAndVelocities(context, x)
+        D = plant.CalcMassMatrix(context)
+        plant.CalcForceElementsContribution(context, forces)
+        bias = plant.CalcInverseDynamics(context, self._zero_acceleration, forces)
+        v = x[self.n:]
+        p = D @ v
+        g = np.subtract(p, D_previous @ v)
+        g /= dt
+        g -= bias
+        return p, g, D
 
     def kinetic_energy_gradient(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """∂/∂q (½ q̇ᵀ D(q) q̇), by automatic differentiation in all n

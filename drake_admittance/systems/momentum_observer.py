@@ -135,6 +135,12 @@ class MomentumObserver(LeafSystem):
         self._D_start = self._tau_start + (n if self._hold_tau else 0)
         self._sample_size = self._D_start + (n * n if self._sample_difference else 0)
         if self._sample_period > 0:
+            # Eq. (23) over a full period h: p̂(t_k) = e p̂ + (1 − e) p + γ c
+            # with e = e^{−K_p h} and γ = (1 − e)/K_p (the sample difference's
+            # update; see _write_difference_update).
+            self._decay_h = np.exp(-self._K_p * self._sample_period)
+            self._one_minus_decay_h = -np.expm1(-self._K_p * self._sample_period)
+            self._gain_h = self._one_minus_decay_h / self._K_p
             self._held_index = self.DeclareDiscreteState(self._sample_size)
             self._estimate_index = self.DeclareDiscreteState(n)
             self.DeclarePeriodicDiscreteUpdateEvent(
@@ -219,6 +225,9 @@ class MomentumObserver(LeafSystem):
         """Writes into ``out`` and ``estimate`` the state after the sampling
         event at the context's time: eq. (23) over the past period, then the
         new sample."""
+        if self._sample_difference:
+            self._write_difference_update(context, out, estimate)
+            return
         n = self._n
         held = context.get_discrete_state(self._held_index).value()
         p_hat, p, g, t_last = held[:n], held[n:2 * n], held[2 * n:3 * n], held[3 * n]
@@ -231,6 +240,48 @@ class MomentumObserver(LeafSystem):
         if self._hold_tau:
             out[self._tau_start:self._tau_start + n] = self._tau.Eval(context)
         self._write_sample(self._x.Eval(context), p_hat_now, t, out, estimate, previous=held)
+
+    def _write_difference_update(self, context, out: np.ndarray, estimate: np.ndarray
+                                 ) -> None:
+        """:meth:`_write_sampled_update` with the sample difference, in
+        fewer operations: eq. (23) over the past period as
+        p̂(t_k) = e p̂ + (1 − e) p_{k−1} + γ (τ_a + g_{k−1}), e = e^{−K_p dt},
+        γ = (1 − e)/K_p (the same solution, rearranged), and the model terms
+        of the new sample from :meth:`NominalModel.sample_terms`."""
+        n = self._n
+        held = context.get_discrete_state(self._held_index).value()
+        t = context.get_time()
+        dt = t - held[3 * n]
+        if self._hold_tau:
+            tau = held[self._tau_start:self._tau_start + n]
+            out[self._tau_start:self._tau_start + n] = self._tau.Eval(context)
+        else:
+            tau = self._tau.Eval(context)
+        h = self._sample_period
+        if abs(dt - h) <= 1e-9 * h:
+            decay, one_minus_decay, gain = (self._decay_h, self._one_minus_decay_h,
+                                            self._gain_h)
+        else:
+            decay = np.exp(-self._K_p * dt)
+            one_minus_decay = -np.expm1(-self._K_p * dt)
+            gain = one_minus_decay / self._K_p
+        p_hat_now = np.multiply(held[:n], decay, out=out[:n])
+        p_hat_now += one_minus_decay * held[n:2 * n]
+        p_hat_now += gain * (tau + held[2 * n:3 * n])
+        x = self._x.Eval(context)
+        if dt > 0:
+            p, g, D = self._model.sample_terms(x, held[self._D_start:].reshape(n, n), dt)
+            if self._has_coulomb:
+                g -= self._tau_c * np.tanh(x[n:] / self._v_c)
+        else:  # the first sample: the central difference
+            p, g = self._momentum_and_model_terms(x)
+            D = self._model.mass_matrix(x[:n])
+        out[n:2 * n] = p
+        out[2 * n:3 * n] = g
+        out[3 * n] = t
+        out[self._D_start:] = D.reshape(-1)
+        np.subtract(p, p_hat_now, out=estimate)
+        estimate *= self._K_p
 
     def p_hat(self, context) -> np.ndarray:
         """p̂ [n, N·m·s]: the continuous state, or when sampled p̂(t_k) of
