@@ -27,7 +27,11 @@ deviation from the default scenario rerun at accuracy 1e-7.
 Independent runs go in parallel across the cores (``--jobs``). ``--clock
 cpu`` times each run by its process's CPU time instead of wall time ("wall
 [s]" and the real-time factors are then CPU seconds), which other work on a
-shared machine disturbs less.
+shared machine disturbs less. ``--repeats N`` times each scenario N times in
+rounds, every round running each mode and then the reference, and keeps
+each one's fastest run: the ratios then compare best with best, from runs
+spread over the same minutes, which matters on a machine whose speed
+drifts between minutes.
 """
 
 from __future__ import annotations
@@ -170,7 +174,7 @@ def _max_deviation(log, tight_log) -> float:
 
 
 def benchmark_one(args) -> dict:
-    path, name, accuracy_check, final_time, reference, modes, clock_name = args
+    path, name, accuracy_check, final_time, reference, modes, clock_name, repeats = args
     clock = CLOCKS[clock_name]
     from drake_admittance.experiment.scenario import load_scenario
 
@@ -186,12 +190,28 @@ def benchmark_one(args) -> dict:
            "control_period_s": scenario.control_period}
     logs = {}
     row["modes"] = {}
-    for mode in modes:
-        variant = _variant(scenario, mode)
-        if variant is not None:
-            row["modes"][mode], logs[mode] = _scenario_run(variant, clock=clock)
+    row["cpp_reference"] = None
+    row["repeats"] = repeats
+    # Every run of the modes, all rounds.
+    row["modes_wall_time_sum_s"] = 0.0
+
+    def faster(best, figures):
+        return figures if best is None or figures["wall_time_s"] < best["wall_time_s"] else best
+
+    # In rounds, each mode then the reference; each keeps its fastest run
+    # (the logs, identical from round to round, from the first).
+    for _ in range(repeats):
+        for mode in modes:
+            variant = _variant(scenario, mode)
+            if variant is not None:
+                figures, log = _scenario_run(variant, clock=clock)
+                row["modes_wall_time_sum_s"] += figures["wall_time_s"]
+                row["modes"][mode] = faster(row["modes"].get(mode), figures)
+                logs.setdefault(mode, log)
+        if reference:
+            row["cpp_reference"] = faster(row["cpp_reference"],
+                                          _reference_run(scenario, clock=clock))
     row["diagram"] = row["modes"].get("default")
-    row["cpp_reference"] = _reference_run(scenario, clock=clock) if reference else None
     d = row["diagram"]["us_per_derivative"] if row["diagram"] else None
     c = row["cpp_reference"]["us_per_derivative"] if reference else None
     row["derivative_cost_ratio"] = d / c if d and c else None
@@ -238,6 +258,9 @@ def main(argv=None) -> int:
     parser.add_argument("--clock", choices=sorted(CLOCKS), default="wall",
                         help="what times each run: wall-clock time, or the process's CPU "
                              "time (steadier on a machine shared with other work)")
+    parser.add_argument("--repeats", type=int, default=1,
+                        help="time each scenario this many times in rounds (every mode, "
+                             "then the reference) and keep each one's fastest run")
     parser.add_argument("--no-reference", action="store_true",
                         help="skip the C++ reference runs: the total wall time is then "
                              "that of the scenarios alone")
@@ -247,6 +270,8 @@ def main(argv=None) -> int:
         parser.error(f"--final-time: must be a finite time > 0, got {args.final_time:g}")
     if args.jobs < 1:
         parser.error(f"--jobs: must be at least 1, got {args.jobs}")
+    if args.repeats < 1:
+        parser.error(f"--repeats: must be at least 1, got {args.repeats}")
 
     tasks = []
     known = set()
@@ -255,7 +280,8 @@ def main(argv=None) -> int:
             known.add(name)
             if not args.only or name in args.only:
                 tasks.append((str(path), name, args.accuracy_check, args.final_time,
-                              not args.no_reference, MODES[args.mode], args.clock))
+                              not args.no_reference, MODES[args.mode], args.clock,
+                              args.repeats))
     unknown = [name for name in args.only or [] if name not in known]
     if unknown:
         parser.error(f"--only: no shipped scenario named '{unknown[0]}' "
@@ -305,7 +331,7 @@ def main(argv=None) -> int:
                     f"{'n/a' if ratio is None else format(ratio, '6.2f'):>6s} "
                     f"{'' if dev is None else format(dev, '9.2e'):>9s}")
             print(f"{r['scenario']:34s} " + " ".join(cells))
-    scenarios = sum(f["wall_time_s"] for r in rows for f in r["modes"].values())
+    scenarios = sum(r["modes_wall_time_sum_s"] for r in rows)
     print(f"total wall time {total:.1f} s with {args.jobs} parallel jobs "
           f"({'no C++ references; ' if args.no_reference else ''}"
           f"the scenarios alone: {scenarios:.1f} s of simulation, "

@@ -56,12 +56,15 @@ def test_benchmark_script_without_references(tmp_path):
     out = tmp_path / "bench.json"
     result = subprocess.run(
         [sys.executable, str(script), "--only", "planar_no_saturation", "--final-time", "0.2",
-         "--no-reference", "--out", str(out)],
+         "--no-reference", "--repeats", "2", "--out", str(out)],
         capture_output=True, text=True, timeout=300, check=True,
     )
     row, = json.loads(out.read_text())["rows"]
     assert row["cpp_reference"] is None and row["derivative_cost_ratio"] is None
     assert row["diagram"]["steps_per_sim_s"] > 0
+    # Two runs, of which the row keeps the faster.
+    assert row["repeats"] == 2
+    assert row["modes_wall_time_sum_s"] >= 2 * row["diagram"]["wall_time_s"]
     assert "no C++ references" in result.stdout
 
 
@@ -146,6 +149,7 @@ def test_benchmark_scripts_refuse_bad_arguments_in_one_line():
         (["floor.py", "planar_no_saturation", "--final-time", "nan"],
          "--final-time: must be a finite time > 0"),
         (["run_benchmarks.py", "--jobs", "0"], "--jobs: must be at least 1"),
+        (["run_benchmarks.py", "--repeats", "0"], "--repeats: must be at least 1"),
         (["callbacks.py", "planar_no_saturation"], "not a sampled scenario"),
         (["callbacks.py", "baxter_admittance", "--at", "99"],
          "--at: must be at most the scenario's final_time"),
