@@ -3,6 +3,14 @@
     python benchmarks/callbacks.py baxter_admittance
     python benchmarks/callbacks.py baxter_admittance --scenario-text '{preset: study}'
 
+``--only ROW`` (repeatable) times the named rows alone. Under callgrind,
+the difference of the instructions of two runs that differ only in
+``--number`` (with ``--repeats 1``), divided by the difference of the
+numbers, is one call's instruction count (docs/study_mode.md, Speed)::
+
+    valgrind --tool=callgrind python benchmarks/callbacks.py baxter_admittance \
+        --scenario-text '{preset: study}' --only 'observer sample' --repeats 1 --number 1000
+
 Advances the scenario to ``--at`` seconds, then times, at that context,
 each piece of Python work one sampling period does (CPU time, the best of
 ``--repeats`` batches of ``--number`` calls), and prints the cost of one
@@ -90,6 +98,8 @@ def main(argv=None) -> int:
     parser.add_argument("--at", type=float, default=0.5, help="simulated time [s] to time at")
     parser.add_argument("--number", type=int, default=2000, help="calls per batch")
     parser.add_argument("--repeats", type=int, default=5, help="batches")
+    parser.add_argument("--only", action="append", default=[], metavar="ROW",
+                        help="time only this row (repeatable)")
     args = parser.parse_args(argv)
     if not (math.isfinite(args.at) and args.at > 0):
         parser.error(f"--at: must be a finite time > 0, got {args.at:g}")
@@ -113,6 +123,12 @@ def main(argv=None) -> int:
     simulator.Initialize()
     simulator.AdvanceTo(args.at)
     rows = _rows(handles, simulator.get_mutable_context())
+    unknown = [row for row in args.only if row not in rows]
+    if unknown:
+        parser.error(f"--only: no row '{unknown[0]}' for this scenario "
+                     f"(rows: {', '.join(rows)})")
+    if args.only:
+        rows = {label: call for label, call in rows.items() if label in args.only}
     print(f"{args.scenario} {args.scenario_text or ''} at t = {args.at:g} s "
           f"(CPU time per call, best of {args.repeats} × {args.number})")
     for label, call in rows.items():

@@ -139,6 +139,14 @@ def test_callbacks_script_times_each_python_callback_of_a_sampled_period():
     assert all(t > 0 for t in times.values()), times
     # The model terms are part of the observer's sample.
     assert times["observer model terms"] < times["observer sample"]
+    # --only keeps the named rows.
+    only = subprocess.run(
+        [sys.executable, str(script), "baxter_admittance", "--scenario-text", "{preset: study}",
+         "--at", "0.01", "--number", "3", "--repeats", "1", "--only", "observer sample",
+         "--only", "controller law"],
+        capture_output=True, text=True, timeout=300, check=True)
+    assert [line.rsplit(maxsplit=2)[0] for line in only.stdout.splitlines()[1:]] == [
+        "controller law", "observer sample"]
 
 
 def test_benchmark_scripts_refuse_bad_arguments_in_one_line():
@@ -153,6 +161,8 @@ def test_benchmark_scripts_refuse_bad_arguments_in_one_line():
         (["callbacks.py", "planar_no_saturation"], "not a sampled scenario"),
         (["callbacks.py", "baxter_admittance", "--at", "99"],
          "--at: must be at most the scenario's final_time"),
+        (["callbacks.py", "baxter_admittance", "--at", "0.01", "--only", "nope"],
+         "--only: no row 'nope' for this scenario"),
         (["run_benchmarks.py", "--only", "nope"], "--only: no shipped scenario named 'nope'"),
     ]
     for args, message in cases:
