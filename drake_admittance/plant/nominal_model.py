@@ -125,8 +125,12 @@ class NominalModel:
         trajectory: the terms of :meth:`observer_terms_from_samples` as the
         momentum observer uses them, in two of Drake's computations instead
         of three. Drake's inverse dynamics at zero acceleration, with the
-        plant's force elements (gravity and the joint damping) as applied
-        forces, is C q̇ − τ_g − τ_damping = C q̇ + G + B q̇, so::
+        plant's force elements as applied forces, is
+        C q̇ − τ_g − τ_damping = C q̇ + G + B q̇ for a model whose only
+        force elements are gravity and the joint damping, as the shipped
+        robots' are (another force element, such as a joint spring, would
+        enter the observer's model terms here, and not in
+        :meth:`observer_terms_from_samples`), so::
 
             Cᵀ q̇ − G − B q̇ = Ḋ q̇ − (C q̇ + G + B q̇),
             Ḋ q̇ ≈ (D(q) q̇ − D_previous q̇) / dt.
