@@ -271,30 +271,33 @@ def test_sample_difference_of_mass_matrices_against_autodiff():
         return model.kinetic_energy_gradient(q(t), v(t)) - model.gravity(q(t))
 
     for t in (0.3, 1.0, 2.2, 4.0):
-        p, coriolis_t, G, D = model.observer_terms_from_samples(
+        p, g_sampled, D = model.sample_terms(
             np.concatenate([q(t), v(t)]), model.mass_matrix(q(t - H)), H)
         np.testing.assert_allclose(D, model.mass_matrix(q(t)), rtol=1e-14)
         np.testing.assert_allclose(p, D @ v(t), rtol=1e-14)
+        # Cᵀq̇ of the sampled terms (they are Cᵀq̇ − G − Bq̇).
+        coriolis_t = g_sampled + model.gravity(q(t)) + model.damping * v(t)
         error = np.abs(coriolis_t - model.kinetic_energy_gradient(q(t), v(t))).max()
         hold = np.abs(g(t + H) - g(t)).max()
         assert error < 0.1 * hold, (t, error, hold)
         assert error > 1e-8  # a first-order difference, not the exact term
 
 
-def test_sample_terms_are_the_observer_terms_from_samples(baxter_model):
+def test_sample_terms_are_the_separate_model_terms(baxter_model):
     """NominalModel.sample_terms (mass matrix and one inverse dynamics with
-    the force elements) against observer_terms_from_samples (mass matrix,
-    gravity and bias term) and the damping: the same p, Cᵀq̇ − G − Bq̇ and D."""
+    the force elements) against the mass matrices, bias term, gravity and
+    damping computed one by one: the same p, Cᵀq̇ − G − Bq̇ and D."""
     m = baxter_model
     rng = np.random.default_rng(5)
     for _ in range(4):
         x = np.concatenate([rng.uniform(-1, 1, m.n), rng.uniform(-2, 2, m.n)])
-        D_previous = m.mass_matrix(x[:m.n] - H * x[m.n:])
-        p, coriolis_t, G, D = m.observer_terms_from_samples(x, D_previous, H)
+        q, v = x[:m.n], x[m.n:]
+        D_previous = m.mass_matrix(q - H * v)
+        D = m.mass_matrix(q)
+        g = ((D - D_previous) @ v) / H - m.coriolis(q, v) - m.gravity(q) - m.damping * v
         p_fast, g_fast, D_fast = m.sample_terms(x, D_previous, H)
-        g = coriolis_t - G - m.damping * x[m.n:]
         np.testing.assert_allclose(D_fast, D, rtol=1e-14)
-        np.testing.assert_allclose(p_fast, p, rtol=1e-13, atol=1e-13)
+        np.testing.assert_allclose(p_fast, D @ v, rtol=1e-13, atol=1e-13)
         np.testing.assert_allclose(g_fast, g, rtol=1e-11, atol=1e-10 * np.abs(g).max())
 
 

@@ -100,37 +100,23 @@ class NominalModel:
         D_dot_v = ((D_plus - D_minus) @ v) * (speed / (2.0 * eps))
         return p, D_dot_v - C_v, G
 
-    def observer_terms_from_samples(self, x: np.ndarray, D_previous: np.ndarray, dt: float
-                                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(p, Cᵀ q̇, G, D(q)) at one state x = [q, q̇] of a sampled
+    def sample_terms(self, x: np.ndarray, D_previous: np.ndarray, dt: float
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(p, Cᵀ q̇ − G − B q̇, D(q)) at one state x = [q, q̇] of a sampled
         trajectory, with Ḋ ≈ (D(q) − D_previous)/dt, the backward difference
         of the mass matrices of two successive samples dt apart, instead of
         the two extra mass matrices of :meth:`observer_terms`: one mass
         matrix per sample. Its error, (dt/2) D̈ q̇ to first order, is of the
         order of the sampled observer's own: holding the model terms over a
-        period (see ``MomentumObserver``)."""
-        plant, context = self.plant, self._context
-        plant.SetPositionsAndVelocities(context, x)
-        v = x[self.n:]
-        D = plant.CalcMassMatrix(context)
-        p = D @ v
-        G = -plant.CalcGravityGeneralizedForces(context)
-        C_v = plant.CalcBiasTerm(context)
-        D_dot_v = ((D - D_previous) @ v) / dt
-        return p, D_dot_v - C_v, G, D
+        period (see ``MomentumObserver``).
 
-    def sample_terms(self, x: np.ndarray, D_previous: np.ndarray, dt: float
-                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(p, Cᵀ q̇ − G − B q̇, D(q)) at one state x = [q, q̇] of a sampled
-        trajectory: the terms of :meth:`observer_terms_from_samples` as the
-        momentum observer uses them, in two of Drake's computations instead
-        of three. Drake's inverse dynamics at zero acceleration, with the
-        plant's force elements as applied forces, is
+        The rest is one inverse dynamics: Drake's at zero acceleration, with
+        the plant's force elements as applied forces, is
         C q̇ − τ_g − τ_damping = C q̇ + G + B q̇ for a model whose only
         force elements are gravity and the joint damping, as the shipped
         robots' are (another force element, such as a joint spring, would
         enter the observer's model terms here, and not in
-        :meth:`observer_terms_from_samples`), so::
+        :meth:`observer_terms`), so::
 
             Cᵀ q̇ − G − B q̇ = Ḋ q̇ − (C q̇ + G + B q̇),
             Ḋ q̇ ≈ (D(q) q̇ − D_previous q̇) / dt.

@@ -137,7 +137,7 @@ class MomentumObserver(LeafSystem):
         if self._sample_period > 0:
             # Eq. (23) over a full period h: p̂(t_k) = e p̂ + (1 − e) p + γ c
             # with e = e^{−K_p h} and γ = (1 − e)/K_p (the sample difference's
-            # update; see _write_difference_update).
+            # update; see _p_hat_after).
             self._decay_h = np.exp(-self._K_p * self._sample_period)
             self._one_minus_decay_h = -np.expm1(-self._K_p * self._sample_period)
             self._gain_h = self._one_minus_decay_h / self._K_p
@@ -182,8 +182,12 @@ class MomentumObserver(LeafSystem):
         """τ_fric(q̇) of the nominal model [N·m]."""
         tau = self._model.damping * v
         if self._has_coulomb:
-            tau = tau + self._tau_c * np.tanh(v / self._v_c)
+            tau = tau + self._coulomb(v)
         return tau
+
+    def _coulomb(self, v: np.ndarray) -> np.ndarray:
+        """The smoothed Coulomb part τ_c tanh(q̇/v_c) of τ_fric."""
+        return self._tau_c * np.tanh(v / self._v_c)
 
     def model_terms(self, x: np.ndarray) -> np.ndarray:
         """g = Cᵀ(q, q̇) q̇ − G(q) − τ_fric(q̇) of eq. (23) at plant state x [N·m]."""
@@ -204,14 +208,15 @@ class MomentumObserver(LeafSystem):
         if self._sample_difference:
             dt = t - previous[3 * n] if previous is not None else 0.0
             if dt > 0:
-                D_previous = previous[self._D_start:].reshape(n, n)
-                p, coriolis_t, G, D = self._model.observer_terms_from_samples(
-                    x, D_previous, dt)
-                g = coriolis_t - G - self.friction(x[n:])
+                # Cᵀq̇ − G − Bq̇, then the Coulomb part of τ_fric.
+                p, g, D = self._model.sample_terms(
+                    x, previous[self._D_start:].reshape(n, n), dt)
+                if self._has_coulomb:
+                    g -= self._coulomb(x[n:])
             else:
                 p, g = self._momentum_and_model_terms(x)
                 D = self._model.mass_matrix(x[:n])
-            out[self._D_start:] = D.ravel()
+            out[self._D_start:] = D.reshape(-1)
         else:
             p, g = self._momentum_and_model_terms(x)
         out[:n] = p_hat
@@ -225,38 +230,27 @@ class MomentumObserver(LeafSystem):
         """Writes into ``out`` and ``estimate`` the state after the sampling
         event at the context's time: eq. (23) over the past period, then the
         new sample."""
-        if self._sample_difference:
-            self._write_difference_update(context, out, estimate)
-            return
         n = self._n
         held = context.get_discrete_state(self._held_index).value()
         p_hat, p, g, t_last = held[:n], held[n:2 * n], held[2 * n:3 * n], held[3 * n]
         t = context.get_time()
         tau = (held[self._tau_start:self._tau_start + n] if self._hold_tau
                else self._tau.Eval(context))
-        c_over_K = (tau + g) / self._K_p
-        decay = np.exp(-self._K_p * (t - t_last))
-        p_hat_now = p + c_over_K + (p_hat - p - c_over_K) * decay
+        if self._sample_difference:
+            p_hat_now = self._p_hat_after(p_hat, p, g, tau, t - t_last)
+        else:
+            c_over_K = (tau + g) / self._K_p
+            decay = np.exp(-self._K_p * (t - t_last))
+            p_hat_now = p + c_over_K + (p_hat - p - c_over_K) * decay
         if self._hold_tau:
             out[self._tau_start:self._tau_start + n] = self._tau.Eval(context)
         self._write_sample(self._x.Eval(context), p_hat_now, t, out, estimate, previous=held)
 
-    def _write_difference_update(self, context, out: np.ndarray, estimate: np.ndarray
-                                 ) -> None:
-        """:meth:`_write_sampled_update` with the sample difference, in
-        fewer operations: eq. (23) over the past period as
-        p̂(t_k) = e p̂ + (1 − e) p_{k−1} + γ (τ_a + g_{k−1}), e = e^{−K_p dt},
-        γ = (1 − e)/K_p (the same solution, rearranged), and the model terms
-        of the new sample from :meth:`NominalModel.sample_terms`."""
-        n = self._n
-        held = context.get_discrete_state(self._held_index).value()
-        t = context.get_time()
-        dt = t - held[3 * n]
-        if self._hold_tau:
-            tau = held[self._tau_start:self._tau_start + n]
-            out[self._tau_start:self._tau_start + n] = self._tau.Eval(context)
-        else:
-            tau = self._tau.Eval(context)
+    def _p_hat_after(self, p_hat, p, g, tau, dt: float) -> np.ndarray:
+        """Eq. (23)'s solution over dt as the sample difference's update
+        computes it, p̂ e + (1 − e) p + γ (τ_a + g) with e = e^{−K_p dt} and
+        γ = (1 − e)/K_p (the same solution as the central difference's
+        update, rearranged; precomputed for dt = h)."""
         h = self._sample_period
         if abs(dt - h) <= 1e-9 * h:
             decay, one_minus_decay, gain = (self._decay_h, self._one_minus_decay_h,
@@ -265,23 +259,10 @@ class MomentumObserver(LeafSystem):
             decay = np.exp(-self._K_p * dt)
             one_minus_decay = -np.expm1(-self._K_p * dt)
             gain = one_minus_decay / self._K_p
-        p_hat_now = np.multiply(held[:n], decay, out=out[:n])
-        p_hat_now += one_minus_decay * held[n:2 * n]
-        p_hat_now += gain * (tau + held[2 * n:3 * n])
-        x = self._x.Eval(context)
-        if dt > 0:
-            p, g, D = self._model.sample_terms(x, held[self._D_start:].reshape(n, n), dt)
-            if self._has_coulomb:
-                g -= self._tau_c * np.tanh(x[n:] / self._v_c)
-        else:  # the first sample: the central difference
-            p, g = self._momentum_and_model_terms(x)
-            D = self._model.mass_matrix(x[:n])
-        out[n:2 * n] = p
-        out[2 * n:3 * n] = g
-        out[3 * n] = t
-        out[self._D_start:] = D.reshape(-1)
-        np.subtract(p, p_hat_now, out=estimate)
-        estimate *= self._K_p
+        p_hat_now = p_hat * decay
+        p_hat_now += one_minus_decay * p
+        p_hat_now += gain * (tau + g)
+        return p_hat_now
 
     def p_hat(self, context) -> np.ndarray:
         """p̂ [n, N·m·s]: the continuous state, or when sampled p̂(t_k) of
