@@ -198,11 +198,11 @@ def benchmark_one(args) -> dict:
     def faster(best, figures):
         return figures if best is None or figures["wall_time_s"] < best["wall_time_s"] else best
 
+    variants = {mode: _variant(scenario, mode) for mode in modes}
     # In rounds, each mode then the reference; each keeps its fastest run
     # (the logs, identical from round to round, from the first).
     for _ in range(repeats):
-        for mode in modes:
-            variant = _variant(scenario, mode)
+        for mode, variant in variants.items():
             if variant is not None:
                 figures, log = _scenario_run(variant, clock=clock)
                 row["modes_wall_time_sum_s"] += figures["wall_time_s"]
