@@ -119,6 +119,50 @@ def test_rotational_outputs_match_the_closed_form_at_a_fixed_state():
         np.testing.assert_allclose(got, want, rtol=1e-14, atol=1e-14)
 
 
+@pytest.mark.parametrize("rotational", [False, True])
+def test_discrete_time_model_equals_the_continuous_one_at_every_sample(rotational):
+    # Eq. (8) as Drake's discrete LinearSystem (for a discrete plant) and as
+    # the continuous LinearSystem integrated tightly, both fed one f̂ held
+    # over each period: equal at the sample times, where the IK reads them.
+    from pydrake.systems.primitives import ConstantVectorSource, LinearSystem, Sine, ZeroOrderHold
+
+    h = 1e-3
+    gains = dict(M_d=[2.0, 1.0, 3.0], C_d=[25.0, 10.0, 30.0], K_d=[75.0, 50.0, 100.0])
+    if rotational:
+        gains.update(f_size=6, rotational=True, M_d_rot=[0.1, 0.2, 0.3],
+                     C_d_rot=[1.0, 2.0, 3.0], K_d_rot=[5.0, 6.0, 7.0])
+    size = 6 if rotational else 3
+    builder = DiagramBuilder()
+    sine = builder.AddSystem(Sine(np.linspace(1.0, 6.0, size), np.linspace(3.0, 11.0, size),
+                                  np.zeros(size), size))
+    hold = builder.AddSystem(ZeroOrderHold(h, size))
+    builder.Connect(sine.get_output_port(0), hold.get_input_port())
+    desired = builder.AddSystem(ConstantVectorSource(np.zeros(3)))
+    pair = []
+    for period in (h, 0.0):
+        system = builder.AddSystem(TaskSpaceAdmittance(sample_period=period, **gains))
+        assert system.sample_period == period
+        for name in ("x_d", "xdot_d", "xddot_d"):
+            builder.Connect(desired.get_output_port(), system.GetInputPort(name))
+        builder.Connect(hold.get_output_port(), system.GetInputPort("f_hat"))
+        pair.append(system)
+    model = pair[0].GetSubsystemByName("model")
+    assert isinstance(model, LinearSystem) and model.time_period() == h
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    simulator.get_mutable_integrator().set_target_accuracy(1e-12)
+    context = simulator.get_mutable_context()
+    simulator.Initialize()
+    for k in (1, 2, 3, 50, 777):
+        simulator.AdvanceTo(k * h)  # before the events at t_k
+        got, want = (s.GetOutputPort("reference").Eval(s.GetMyContextFromRoot(context))
+                     for s in pair)  # x_d ≡ 0: the deviations [e, ė, ë (, θ, θ̇, θ̈)]
+        if k == 777:
+            assert np.abs(want).max() > 1e-2
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-10 * np.abs(want).max(),
+                                   err_msg=f"k = {k}")
+
+
 def test_rotational_part_uses_the_moment():
     system = TaskSpaceAdmittance([1.0], [10.0], [100.0], f_size=6, rotational=True,
                                  M_d_rot=[0.1], C_d_rot=[1.0], K_d_rot=[5.0])
@@ -282,6 +326,56 @@ def test_ik_counts_the_updates_whose_qp_fails_in_its_state(plant):
     np.testing.assert_array_equal(ik.GetOutputPort("v_r").Eval(context), 0.0)
     # A fresh context starts from zero.
     assert ik.num_failures(ik.CreateDefaultContext()) == 0
+
+
+@pytest.mark.parametrize("orientation", ["held", "free"])
+def test_interior_closed_form_is_the_qp_optimum_inside_the_limits(plant, orientation):
+    """At random interior states the closed form equals the v_k of Drake's
+    QP to rounding (OSQP polishes its solution: 1e-15 relative here), and
+    the whole step (v_k, a_k) follows it; where the closed form would leave
+    a velocity limit, the step solves the QP and returns its v_k exactly."""
+    rng = np.random.default_rng(11)
+    steps = {}
+    for solver in ("qp", "interior_closed_form"):
+        steps[solver] = DifferentialIKReference(
+            plant, FRAME, TaskSpaceAdmittanceConfig(orientation=orientation, ik_solver=solver))
+    closed, qp = steps["interior_closed_form"], steps["qp"]
+    n = 7
+    for _ in range(5):
+        q = Q0 + rng.uniform(-0.2, 0.2, n)
+        p, R = fk(plant, q)
+        reference = np.concatenate([p + rng.uniform(-2e-3, 2e-3, 3),
+                                    rng.uniform(-0.1, 0.1, 3), rng.uniform(-1, 1, 3)])
+        orientation_in = np.concatenate([R.reshape(-1), rng.uniform(-0.1, 0.1, 6)])
+        desired = np.concatenate([q + rng.uniform(-0.05, 0.05, n),
+                                  rng.uniform(-0.2, 0.2, n), rng.uniform(-1, 1, n)])
+        args = (q, np.zeros(n), reference, orientation_in, desired)
+        v, a, solved, by_qp = closed.step(*args)
+        v_qp, a_qp, solved_qp, by_qp_qp = qp.step(*args)
+        assert solved and solved_qp and not by_qp and by_qp_qp
+        assert np.abs(v).max() > 1e-2
+        np.testing.assert_allclose(v, v_qp, rtol=0, atol=1e-12 * np.abs(v).max())
+        np.testing.assert_allclose(a, a_qp, rtol=1e-9, atol=1e-9)
+    # A reference far enough to ask s0 for more than its velocity limit.
+    p0, R0 = fk(plant, Q0)
+    args = (Q0, np.zeros(n), np.concatenate([p0, [5.0, 0.0, 0.0], np.zeros(3)]),
+            np.concatenate([R0.reshape(-1), np.zeros(6)]), np.concatenate([Q0, np.zeros(14)]))
+    v, _, solved, by_qp = closed.step(*args)
+    v_qp, _, _, _ = qp.step(*args)
+    assert solved and by_qp
+    np.testing.assert_array_equal(v, v_qp)
+    assert v[0] == pytest.approx(plant.GetVelocityLowerLimits()[0], rel=1e-4)  # it binds
+
+
+def test_ik_counts_the_updates_that_solved_the_qp(plant):
+    """qp: every update; interior_closed_form at rest inside the limits: none."""
+    p0, _ = fk(plant, Q0)
+    for solver, expected in (("qp", 11), ("interior_closed_form", 0)):
+        config = TaskSpaceAdmittanceConfig(ik_solver=solver)
+        ik, simulator, context = _ik_alone(plant, config, Q0, p0)
+        simulator.AdvanceTo(10.5 * config.ik_period)
+        assert ik.num_qp_solves(context) == expected, solver
+        assert ik.num_failures(context) == 0
 
 
 def test_compliant_ik_tracks_the_deviated_orientation(plant):

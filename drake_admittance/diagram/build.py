@@ -419,7 +419,8 @@ def _add_admittance(b: _Builder, controller: System, estimate_is_held: bool) -> 
     without admittance) and the task-space form's ``f_hat``, ``x_r``,
     ``x_d``, ``sigma_min``. The joint admittance is solved per period in
     closed form when the estimate is held, as Drake's discrete-time
-    ``LinearSystem`` when the plant steps with the sampled loop."""
+    ``LinearSystem`` when the plant steps with the sampled loop; the
+    task-space form's eq. (8) too is that discrete ``LinearSystem`` then."""
     config = b.config
     period = config.control_period
 
@@ -429,7 +430,7 @@ def _add_admittance(b: _Builder, controller: System, estimate_is_held: bool) -> 
         if isinstance(config.admittance, TaskSpaceAdmittanceConfig):
             return make_task_space_admittance(
                 b.nominal.plant, b.plant.spec.end_frame, config.admittance, b.limits,
-                sample_period=period)
+                sample_period=period, discrete_time=b.direct and estimate_is_held)
         if config.admittance is not None:
             return JointAdmittance(b.n, config.admittance,
                                    sample_period=period if estimate_is_held else 0.0,

@@ -194,9 +194,11 @@ def expand_preset(scenario: Scenario) -> Scenario:
     the NN controllers), a discrete-time plant at the control period
     (``plant.time_step = control_period``, Drake's SAP solver) and the
     momentum observer's Ḋ q̇ from successive samples
-    (``observer.coriolis_transpose: sample_difference``). It needs
-    ``control_period`` > 0. A preset overrides those fields' values in the
-    same scenario."""
+    (``observer.coriolis_transpose: sample_difference``), and with the
+    task-space admittance the differential IK's QP optimum in closed form
+    where no limit is active (``admittance.ik_solver: interior_closed_form``).
+    It needs ``control_period`` > 0. A preset overrides those fields' values
+    in the same scenario."""
     if not scenario.preset:
         return scenario
     if scenario.preset not in PRESETS:
@@ -212,6 +214,8 @@ def expand_preset(scenario: Scenario) -> Scenario:
     scenario.plant.time_step = scenario.control_period
     if hasattr(scenario.observer, "coriolis_transpose"):
         scenario.observer.coriolis_transpose = "sample_difference"
+    if hasattr(scenario.admittance, "ik_solver"):
+        scenario.admittance.ik_solver = "interior_closed_form"
     scenario.preset = ""
     return scenario
 

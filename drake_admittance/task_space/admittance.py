@@ -55,7 +55,7 @@ from pydrake.systems.primitives import (
 )
 
 from drake_admittance.common.validation import choices, per_joint, require_positive
-from drake_admittance.systems.admittance import state_space
+from drake_admittance.systems.admittance import sampled_state_space, state_space
 from drake_admittance.systems.trajectory import SinusoidTrajectory, TrajectoryConfig
 from drake_admittance.task_space.wrench_estimate import (
     WRENCH_KINDS,
@@ -65,9 +65,10 @@ from drake_admittance.task_space.wrench_estimate import (
 )
 
 ORIENTATION_MODES = ("held", "free", "compliant")
+IK_SOLVERS = ("qp", "interior_closed_form")
 
 
-@choices(wrench=WRENCH_KINDS, orientation=ORIENTATION_MODES)
+@choices(wrench=WRENCH_KINDS, orientation=ORIENTATION_MODES, ik_solver=IK_SOLVERS)
 @dataclass
 class TaskSpaceAdmittanceConfig:
     """The Cartesian admittance model at the end frame and its mapping to
@@ -114,6 +115,11 @@ class TaskSpaceAdmittanceConfig:
     # Null-space posture gain K [1/s]: the null-space velocity is drawn to
     # q̇_d + K (q_d − q_r).
     joint_centering_gain: float = 10.0
+    # How each IK update finds v_k: "qp", Drake's DoDifferentialInverseKinematics
+    # QP at every update; "interior_closed_form", that QP's optimum in closed
+    # form when it lies inside every limit (no constraint active), the QP
+    # otherwise (DifferentialIKReference). The study preset selects the second.
+    ik_solver: str = "qp"
     # A Cartesian trajectory for the end frame's position x_d(t) [m, world]:
     # offset + Σ amplitude·sin(frequency·t + phase) per axis x, y, z (1 or 3
     # entries each). None: x_d = φ(q_d). The orientation and the null-space
@@ -306,6 +312,19 @@ class TaskSpaceAdmittance(Diagram):
     (subsystem ``model``; input f̂, output [e, ė, ë] and with ``rotational``
     [θ, θ̇, θ̈]), and an ``Adder`` puts x_d, ẋ_d, ẍ_d on it.
 
+    With ``sample_period`` h > 0 (a discrete plant that steps with the
+    sampled loop, and an f̂ held over each period), the ``model`` is
+    Drake's discrete-time ``LinearSystem`` of eq. (8)'s exact solution
+    over one period, as the joint admittance's (``JointAdmittance``,
+    ``discrete_time``; :func:`~drake_admittance.systems.admittance.sampled_state_space`):
+    state z_k = [e, ė](t_{k−1}), z_{k+1} = Φ(h) z_k + Γ(h) f̂_k, output
+    C Φ(h) z_k + (C Γ(h) + D) f̂_k. At every sample time that is the
+    output of the continuous model fed the same held f̂, solved exactly
+    instead of integrated, and the integrator carries none of its state.
+    Between samples it shows the next sample's value, as the discrete plant
+    shows its next state. Its state starts at zero, the continuous model's
+    zero start under f̂(0) = 0 (the observer starts at a zero estimate).
+
     Ports: inputs ``x_d`` [3, m], ``xdot_d`` [3, m/s], ``xddot_d`` [3, m/s²],
     ``f_hat`` [3 or 6; force N, then moment N·m]; outputs ``x_r`` [3, m],
     ``xdot_r`` [3, m/s], ``xddot_r`` [3, m/s²], and with ``rotational``:
@@ -314,11 +333,12 @@ class TaskSpaceAdmittance(Diagram):
     [x_r, ẋ_r, ẍ_r, θ, θ̇, θ̈] [18]). Only the first 3 (or 6) entries of
     ``f_hat`` are used.
 
-    State: ``[e, ė]`` [6], or ``[e, θ, ė, θ̇]`` [12] with ``rotational``.
+    State: ``[e, ė]`` [6], or ``[e, θ, ė, θ̇]`` [12] with ``rotational``;
+    discrete with ``sample_period`` (those entries one period earlier).
     """
 
     def __init__(self, M_d, C_d, K_d, *, f_size: int = 3, rotational: bool = False,
-                 M_d_rot=(0.05,), C_d_rot=(1.0,), K_d_rot=(5.0,)):
+                 M_d_rot=(0.05,), C_d_rot=(1.0,), K_d_rot=(5.0,), sample_period: float = 0.0):
         super().__init__()
         gains = [per_joint(g, 3) for g in (M_d, C_d, K_d)]
         if rotational:
@@ -329,8 +349,14 @@ class TaskSpaceAdmittance(Diagram):
         M, C, self._K = gains
         k = 6 if rotational else 3
         builder = DiagramBuilder()
-        self._model = builder.AddNamedSystem("model", LinearSystem(
-            *admittance_state_space(M, C, self._K, f_size)))
+        self._sample_period = float(sample_period)
+        if self._sample_period > 0:
+            model = LinearSystem(
+                *admittance_state_space(M, C, self._K, f_size, self._sample_period),
+                time_period=self._sample_period)
+        else:
+            model = LinearSystem(*admittance_state_space(M, C, self._K, f_size))
+        self._model = builder.AddNamedSystem("model", model)
         desired = builder.AddNamedSystem(
             "desired", Multiplexer([3, 3, 3] + ([9] if rotational else [])))
         adder = builder.AddNamedSystem("add_desired", Adder(2, 3 * k))
@@ -354,6 +380,11 @@ class TaskSpaceAdmittance(Diagram):
     def stiffness(self) -> np.ndarray:
         return self._K.copy()
 
+    @property
+    def sample_period(self) -> float:
+        """h [s] of the discrete-time model; 0 in continuous time."""
+        return self._sample_period
+
     def deviation(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(e, ė, ë), each [3] (or [6] with the rotational part), in this
         system's ``context``."""
@@ -362,12 +393,15 @@ class TaskSpaceAdmittance(Diagram):
         return tuple(blocks[:, i].reshape(-1) for i in range(3))
 
 
-def admittance_state_space(M, C, K, f_size: int
+def admittance_state_space(M, C, K, f_size: int, sample_period: float = 0.0
                            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(A, B, C, D) of eq. (8) per axis, M ë + C ė + K e = f, for
     :class:`TaskSpaceAdmittance`'s ``LinearSystem``: the joint admittance's
     MCK model (:func:`~drake_admittance.systems.admittance.state_space`) over the
-    axes, its input padded and its output regrouped.
+    axes, its input padded and its output regrouped. With ``sample_period``
+    h > 0, the discrete-time model of its exact solution over one period
+    instead (:func:`~drake_admittance.systems.admittance.sampled_state_space`),
+    padded and regrouped alike.
 
     ``M``, ``C``, ``K`` [k] (k = 3, or 6 with the rotational axes); state
     [e, ė] [2k], input f [``f_size`` ≥ k, entries past k unused], output
@@ -376,7 +410,10 @@ def admittance_state_space(M, C, K, f_size: int
     """
     M, C, K = (np.asarray(g, dtype=float) for g in (M, C, K))
     k = M.size
-    A, B, full_C, D = state_space("MCK", M, C, K)
+    if sample_period > 0:
+        A, B, full_C, D = sampled_state_space("MCK", M, C, K, sample_period)
+    else:
+        A, B, full_C, D = state_space("MCK", M, C, K)
     B_padded = np.zeros((2 * k, f_size))
     B_padded[:, :k] = B
     full_D = np.zeros((3 * k, f_size))
@@ -415,6 +452,20 @@ class DifferentialIKReference(LeafSystem):
        is q̇_d + K (q_d − q_k), so the redundant arm holds the posture q_d
        (and its rate) without drifting. If the QP fails, v_k = 0 (counted in
        the discrete state; see :meth:`num_failures`).
+
+       With ``ik_solver: interior_closed_form`` the QP's optimum is first
+       taken in closed form. Drake's program is: maximise α ∈ [0, 1] (cost
+       −100 α) and minimise |P (v − v_c)|² with v_c = K (q_nominal − q_k)
+       and the rows of P a basis of J's null space, subject to J v = α V
+       and the position and velocity limits. The α term and the null-space
+       term are decoupled (P v depends on the null-space part of v only,
+       and J v on the rest), so without active limits the optimum is
+       α = 1 and v = J⁺ V + (I − J⁺ J) v_c, J⁺ = Jᵀ(J Jᵀ)⁻¹, whatever basis
+       P is. When that v is inside the position limits (q_k + h v) and the
+       velocity limits, no constraint is active and it is the QP's optimum
+       exactly (OSQP returns it to its own tolerance); otherwise, or when
+       J Jᵀ is singular, the QP is solved as with ``qp``. The count of
+       updates that needed the QP is :meth:`num_qp_solves`.
     4. a_k = J⁺ (A − J̇(q_k, v_k) v_k) + (I − J⁺J) q̈_d, with A = [ẍ_r; ω̇_t],
        J⁺ damped as in the wrench estimate: the joint acceleration that
        realises the reference's acceleration, and the posture's acceleration
@@ -436,8 +487,8 @@ class DifferentialIKReference(LeafSystem):
     [3n]; outputs ``q_r`` [n, rad], ``v_r`` [n, rad/s], ``a_r`` [n, rad/s²].
     Each update evaluates the three inputs once.
 
-    Discrete state: ``[q_k, v_k, a_k, t_k]`` [3n + 1] and the number of
-    failed QPs [1].
+    Discrete state: ``[q_k, v_k, a_k, t_k]`` [3n + 1], the number of
+    failed QPs [1] and the number of updates that solved the QP [1].
     """
 
     def __init__(self, plant: MultibodyPlant, frame_name: str, config: TaskSpaceAdmittanceConfig,
@@ -459,6 +510,10 @@ class DifferentialIKReference(LeafSystem):
         self._params.set_joint_velocity_limits(
             (plant.GetVelocityLowerLimits(), plant.GetVelocityUpperLimits()))
         self._params.set_joint_centering_gain(config.joint_centering_gain * np.eye(n))
+        self._closed_form = config.ik_solver == "interior_closed_form"
+        lower, upper = (np.asarray(limit, float) for limit in position_limits)
+        self._position_limits = (lower, upper)
+        self._velocity_limits = (plant.GetVelocityLowerLimits(), plant.GetVelocityUpperLimits())
 
         self._reference = self.DeclareVectorInputPort(
             "reference", 18 if self._mode == "compliant" else 9)
@@ -467,6 +522,7 @@ class DifferentialIKReference(LeafSystem):
         self._identity = np.eye(n)
         self._state_index = self.DeclareDiscreteState(3 * n + 1)
         self._failures_index = self.DeclareDiscreteState(1)
+        self._qp_solves_index = self.DeclareDiscreteState(1)
         self.DeclarePeriodicDiscreteUpdateEvent(self._h, 0.0, self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         xd = {self.xd_ticket()}
@@ -491,10 +547,34 @@ class DifferentialIKReference(LeafSystem):
         """How many updates so far found no QP solution (and held v_k = 0)."""
         return int(context.get_discrete_state(self._failures_index).GetAtIndex(0))
 
+    def num_qp_solves(self, context) -> int:
+        """How many updates so far solved Drake's QP (every update with
+        ``ik_solver: qp``; with ``interior_closed_form`` those whose
+        closed-form optimum left a limit)."""
+        return int(context.get_discrete_state(self._qp_solves_index).GetAtIndex(0))
+
     def _initialize(self, context, discrete_state) -> None:
         discrete_state.get_mutable_vector(self._state_index).SetFromVector(
             np.concatenate([self._desired.Eval(context), [context.get_time()]]))
         discrete_state.get_mutable_vector(self._failures_index).SetAtIndex(0, 0.0)
+        discrete_state.get_mutable_vector(self._qp_solves_index).SetAtIndex(0, 0.0)
+
+    def interior_velocity(self, q: np.ndarray, V: np.ndarray, J: np.ndarray,
+                          nominal: np.ndarray) -> np.ndarray | None:
+        """The QP's optimum J⁺ V + (I − J⁺ J) K (q_nominal − q) when it lies
+        strictly inside the position and velocity limits, else None (see
+        ``ik_solver`` in the class docstring)."""
+        v_c = self._config.joint_centering_gain * (nominal - q)
+        try:
+            v = v_c + J.T @ np.linalg.solve(J @ J.T, V - J @ v_c)
+        except np.linalg.LinAlgError:  # J Jᵀ singular: J has no full row rank
+            return None
+        (q_lo, q_hi), (v_lo, v_hi) = self._position_limits, self._velocity_limits
+        q_next = q + self._h * v
+        if (np.all(q_lo < q_next) and np.all(q_next < q_hi)
+                and np.all(v_lo < v) and np.all(v < v_hi)):
+            return v
+        return None
 
     def _targets(self, reference: np.ndarray, orientation: np.ndarray
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -510,9 +590,10 @@ class DifferentialIKReference(LeafSystem):
 
     def step(self, q: np.ndarray, v_prev: np.ndarray, reference: np.ndarray,
              orientation: np.ndarray, desired: np.ndarray
-             ) -> tuple[np.ndarray, np.ndarray, bool]:
-        """(v_k, a_k, solved) at q_k = ``q`` for the values of the
-        ``reference``, ``orientation`` and ``desired`` inputs."""
+             ) -> tuple[np.ndarray, np.ndarray, bool, bool]:
+        """(v_k, a_k, solved, by_qp) at q_k = ``q`` for the values of the
+        ``reference``, ``orientation`` and ``desired`` inputs; ``by_qp``
+        tells whether v_k came from Drake's QP."""
         cfg = self._config
         kin = self._kin
         n = self._n
@@ -528,35 +609,44 @@ class DifferentialIKReference(LeafSystem):
         K = cfg.joint_centering_gain
         q_d, v_d, a_d = desired[:n], desired[n:2 * n], desired[2 * n:]
         nominal = q_d + (v_d / K if K > 0 else 0.0)
-        self._params.set_nominal_joint_position(nominal)
-        result = DoDifferentialInverseKinematics(q, v_prev, V, J, self._params)
-        solved = (result.status != DifferentialInverseKinematicsStatus.kNoSolutionFound
-                  and result.joint_velocities is not None)
-        v = np.asarray(result.joint_velocities, dtype=float).reshape(-1) if solved else np.zeros(n)
+        v = self.interior_velocity(q, V, J, nominal) if self._closed_form else None
+        by_qp = v is None
+        solved = True
+        if by_qp:
+            self._params.set_nominal_joint_position(nominal)
+            result = DoDifferentialInverseKinematics(q, v_prev, V, J, self._params)
+            solved = (result.status != DifferentialInverseKinematicsStatus.kNoSolutionFound
+                      and result.joint_velocities is not None)
+            v = (np.asarray(result.joint_velocities, dtype=float).reshape(-1) if solved
+                 else np.zeros(n))
         kin.set_velocities(v)  # q_k is set: its position kinematics stay cached
         bias = kin.bias()[: self._rows]
         J_pinv = damped_pinv(J, cfg.damping_threshold, cfg.max_damping)
         a = J_pinv @ (A - bias) + (self._identity - J_pinv @ J) @ a_d
-        return v, a, solved
+        return v, a, solved, by_qp
 
     def _update(self, context, discrete_state) -> None:
         n = self._n
         s = self._state(context)
         t = context.get_time()
         q = s[:n] + (t - s[-1]) * s[n:2 * n]
-        v, a, solved = self.step(q, s[n:2 * n], self._reference.Eval(context),
-                                 self._orientation.Eval(context), self._desired.Eval(context))
+        v, a, solved, by_qp = self.step(
+            q, s[n:2 * n], self._reference.Eval(context), self._orientation.Eval(context),
+            self._desired.Eval(context))
         discrete_state.get_mutable_vector(self._state_index).SetFromVector(
             np.concatenate([q, v, a, [t]]))
         if not solved:
             failures = discrete_state.get_mutable_vector(self._failures_index)
             failures.SetAtIndex(0, failures.GetAtIndex(0) + 1.0)
+        if by_qp:
+            solves = discrete_state.get_mutable_vector(self._qp_solves_index)
+            solves.SetAtIndex(0, solves.GetAtIndex(0) + 1.0)
 
 
 def make_task_space_admittance(plant: MultibodyPlant, frame_name: str,
                                config: TaskSpaceAdmittanceConfig,
                                position_limits: tuple[np.ndarray, np.ndarray] | None = None,
-                               sample_period: float = 0.0) -> Diagram:
+                               sample_period: float = 0.0, discrete_time: bool = False) -> Diagram:
     """The task-space admittance chain as one Diagram with the port contract
     of the joint-space admittance slot (see diagram.py).
 
@@ -567,7 +657,11 @@ def make_task_space_admittance(plant: MultibodyPlant, frame_name: str,
     subsystems are named ``wrench_estimate``, ``desired_pose``,
     ``task_admittance`` and ``differential_ik``. With ``sample_period``
     h > 0 (the diagram's ``control_period``) the wrench estimate holds its
-    pseudo-inverse from the samples q_k (see :class:`WrenchEstimator`).
+    pseudo-inverse from the samples q_k (see :class:`WrenchEstimator`); with
+    ``discrete_time`` as well (a discrete plant that steps with the sampled
+    loop, and a held estimate τ̂_ext), eq. (8) is Drake's discrete-time
+    ``LinearSystem`` of its exact solution per period (see
+    :class:`TaskSpaceAdmittance`).
     """
     builder = DiagramBuilder()
     wrench = builder.AddNamedSystem("wrench_estimate", WrenchEstimator(
@@ -582,7 +676,8 @@ def make_task_space_admittance(plant: MultibodyPlant, frame_name: str,
     admittance = builder.AddNamedSystem("task_admittance", TaskSpaceAdmittance(
         config.M_d, config.C_d, config.K_d, f_size=3 if config.wrench == "translational" else 6,
         rotational=rotational, M_d_rot=config.M_d_rot, C_d_rot=config.C_d_rot,
-        K_d_rot=config.K_d_rot))
+        K_d_rot=config.K_d_rot,
+        sample_period=sample_period if discrete_time and sample_period > 0 else 0.0))
     ik = builder.AddNamedSystem("differential_ik",
                                 DifferentialIKReference(plant, frame_name, config, position_limits))
     # DesiredPose's motion, split in C++: [x_d, ẋ_d, ẍ_d] to the admittance,
