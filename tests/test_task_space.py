@@ -367,6 +367,25 @@ def test_interior_closed_form_is_the_qp_optimum_inside_the_limits(plant, orienta
     assert v[0] == pytest.approx(plant.GetVelocityLowerLimits()[0], rel=1e-4)  # it binds
 
 
+def test_interior_velocity_is_drakes_qp_optimum_for_a_given_jacobian(plant):
+    """interior_velocity for a random full-rank J, with J⁺ given (the SVD
+    inverse of the step) and without (J Jᵀ solved): both equal
+    DoDifferentialInverseKinematics with the IK's own parameters."""
+    from pydrake.multibody.inverse_kinematics import DoDifferentialInverseKinematics
+
+    ik = DifferentialIKReference(plant, FRAME, TaskSpaceAdmittanceConfig(
+        ik_solver="interior_closed_form"))
+    rng = np.random.default_rng(3)
+    J, V = rng.normal(size=(6, 7)), rng.normal(scale=0.1, size=6)
+    q, nominal = Q0, Q0 + rng.normal(scale=0.01, size=7)
+    ik._params.set_nominal_joint_position(nominal)
+    expected = DoDifferentialInverseKinematics(q, np.zeros(7), V, J, ik._params).joint_velocities
+    for J_pinv in (np.linalg.pinv(J), None):
+        v = ik.interior_velocity(q, V, J, nominal, J_pinv)
+        np.testing.assert_allclose(v, expected.reshape(-1), rtol=0, atol=1e-12)
+    assert ik.interior_velocity(q, 100 * V, J, nominal) is None  # past a velocity limit
+
+
 def test_ik_counts_the_updates_that_solved_the_qp(plant):
     """qp: every update; interior_closed_form at rest inside the limits: none."""
     p0, _ = fk(plant, Q0)

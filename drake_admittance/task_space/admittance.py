@@ -423,11 +423,6 @@ def admittance_state_space(M, C, K, f_size: int, sample_period: float = 0.0
     return A, B_padded, full_C[order], full_D[order]
 
 
-def damped_pinv(J: np.ndarray, threshold: float, max_damping: float) -> np.ndarray:
-    """Jᵀ(J Jᵀ + λ²I)⁻¹, the transpose of :func:`damped_pinv_transpose`."""
-    return damped_pinv_transpose(J, threshold, max_damping)[0].T
-
-
 class DifferentialIKReference(LeafSystem):
     """The joint reference q_r, q̇_r, q̈_r that realises a Cartesian reference,
     by Drake's ``DoDifferentialInverseKinematics`` at a fixed period h.
@@ -511,9 +506,11 @@ class DifferentialIKReference(LeafSystem):
             (plant.GetVelocityLowerLimits(), plant.GetVelocityUpperLimits()))
         self._params.set_joint_centering_gain(config.joint_centering_gain * np.eye(n))
         self._closed_form = config.ik_solver == "interior_closed_form"
-        lower, upper = (np.asarray(limit, float) for limit in position_limits)
-        self._position_limits = (lower, upper)
-        self._velocity_limits = (plant.GetVelocityLowerLimits(), plant.GetVelocityUpperLimits())
+        # [position; velocity] limits, as the closed form checks them.
+        self._lower_limits = np.concatenate([np.asarray(position_limits[0], float),
+                                             plant.GetVelocityLowerLimits()])
+        self._upper_limits = np.concatenate([np.asarray(position_limits[1], float),
+                                             plant.GetVelocityUpperLimits()])
 
         self._reference = self.DeclareVectorInputPort(
             "reference", 18 if self._mode == "compliant" else 9)
@@ -560,19 +557,23 @@ class DifferentialIKReference(LeafSystem):
         discrete_state.get_mutable_vector(self._qp_solves_index).SetAtIndex(0, 0.0)
 
     def interior_velocity(self, q: np.ndarray, V: np.ndarray, J: np.ndarray,
-                          nominal: np.ndarray) -> np.ndarray | None:
+                          nominal: np.ndarray, J_pinv: np.ndarray | None = None
+                          ) -> np.ndarray | None:
         """The QP's optimum J⁺ V + (I − J⁺ J) K (q_nominal − q) when it lies
         strictly inside the position and velocity limits, else None (see
-        ``ik_solver`` in the class docstring)."""
+        ``ik_solver`` in the class docstring). ``J_pinv``: J⁺ when the caller
+        has it (the undamped inverse of :meth:`step`), else J⁺ = Jᵀ(J Jᵀ)⁻¹."""
         v_c = self._config.joint_centering_gain * (nominal - q)
-        try:
-            v = v_c + J.T @ np.linalg.solve(J @ J.T, V - J @ v_c)
-        except np.linalg.LinAlgError:  # J Jᵀ singular: J has no full row rank
-            return None
-        (q_lo, q_hi), (v_lo, v_hi) = self._position_limits, self._velocity_limits
-        q_next = q + self._h * v
-        if (np.all(q_lo < q_next) and np.all(q_next < q_hi)
-                and np.all(v_lo < v) and np.all(v < v_hi)):
+        if J_pinv is not None:
+            v = v_c + J_pinv @ (V - J @ v_c)
+        else:
+            try:
+                v = v_c + J.T @ np.linalg.solve(J @ J.T, V - J @ v_c)
+            except np.linalg.LinAlgError:  # J Jᵀ singular: J has no full row rank
+                return None
+        # [q_k + h v, v] against the position limits, then the velocity limits.
+        x = np.concatenate((q + self._h * v, v))
+        if ((self._lower_limits < x) & (x < self._upper_limits)).all():
             return v
         return None
 
@@ -609,7 +610,13 @@ class DifferentialIKReference(LeafSystem):
         K = cfg.joint_centering_gain
         q_d, v_d, a_d = desired[:n], desired[n:2 * n], desired[2 * n:]
         nominal = q_d + (v_d / K if K > 0 else 0.0)
-        v = self.interior_velocity(q, V, J, nominal) if self._closed_form else None
+        # The damped inverse of a_k (step 4); undamped (λ = 0) it is J⁺, which
+        # the closed form of v_k uses too.
+        W, _, lam2 = damped_pinv_transpose(J, cfg.damping_threshold, cfg.max_damping)
+        J_pinv = W.T
+        v = None
+        if self._closed_form:
+            v = self.interior_velocity(q, V, J, nominal, J_pinv if lam2 == 0 else None)
         by_qp = v is None
         solved = True
         if by_qp:
@@ -621,7 +628,6 @@ class DifferentialIKReference(LeafSystem):
                  else np.zeros(n))
         kin.set_velocities(v)  # q_k is set: its position kinematics stay cached
         bias = kin.bias()[: self._rows]
-        J_pinv = damped_pinv(J, cfg.damping_threshold, cfg.max_damping)
         a = J_pinv @ (A - bias) + (self._identity - J_pinv @ J) @ a_d
         return v, a, solved, by_qp
 

@@ -8,6 +8,8 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
 WRENCH_KINDS = ("translational", "full")
+# Drake's spatial rows [ω; v] reordered to this package's [v; ω].
+_TRANSLATION_FIRST = [3, 4, 5, 0, 1, 2]
 
 
 def task_jacobian(plant: MultibodyPlant, context, frame, rows: str) -> np.ndarray:
@@ -24,7 +26,7 @@ def task_jacobian(plant: MultibodyPlant, context, frame, rows: str) -> np.ndarra
             context, JacobianWrtVariable.kV, frame, np.zeros(3), world, world)
     J = plant.CalcJacobianSpatialVelocity(
         context, JacobianWrtVariable.kV, frame, np.zeros(3), world, world)
-    return np.vstack([J[3:], J[:3]])
+    return J[_TRANSLATION_FIRST]
 
 
 def damping_schedule(sigma_min: float, threshold: float, max_damping: float) -> float:
