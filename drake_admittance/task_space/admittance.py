@@ -456,11 +456,13 @@ class DifferentialIKReference(LeafSystem):
        term are decoupled (P v depends on the null-space part of v only,
        and J v on the rest), so without active limits the optimum is
        α = 1 and v = J⁺ V + (I − J⁺ J) v_c, J⁺ = Jᵀ(J Jᵀ)⁻¹, whatever basis
-       P is. When that v is inside the position limits (q_k + h v) and the
-       velocity limits, no constraint is active and it is the QP's optimum
-       exactly (OSQP returns it to its own tolerance); otherwise, or when
-       J Jᵀ is singular, the QP is solved as with ``qp``. The count of
-       updates that needed the QP is :meth:`num_qp_solves`.
+       P is (J⁺ is the undamped inverse of step 4 when λ = 0, else J Jᵀ
+       is solved). When that v is strictly inside the position limits
+       (q_k + h v) and the velocity limits, no constraint is active and it
+       is the QP's optimum (OSQP, which polishes its solution, returns it
+       to rounding); otherwise, or when J Jᵀ is singular, the QP is solved
+       as with ``qp``. The count of updates that solved the QP is
+       :meth:`num_qp_solves`.
     4. a_k = J⁺ (A − J̇(q_k, v_k) v_k) + (I − J⁺J) q̈_d, with A = [ẍ_r; ω̇_t],
        J⁺ damped as in the wrench estimate: the joint acceleration that
        realises the reference's acceleration, and the posture's acceleration
