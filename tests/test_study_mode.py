@@ -347,7 +347,7 @@ def test_task_space_admittance_leaves_the_integrator_nothing_on_a_discrete_plant
     """baxter_task_space_admittance: eq. (8) is the continuous LinearSystem
     by default and its discrete-time exact solution in study mode, where
     the diagram then has no continuous state and the run no integrator
-    step."""
+    step; the preset also selects the IK's closed form."""
     from drake_admittance.task_space.admittance import TaskSpaceAdmittance
 
     for text, period in (("", 0.0), ("{preset: study}", H)):
@@ -356,6 +356,7 @@ def test_task_space_admittance_leaves_the_integrator_nothing_on_a_discrete_plant
         model = next(s for s in handles.diagram.GetSystems()
                      if s.get_name() == "admittance").GetSubsystemByName("task_admittance")
         assert isinstance(model, TaskSpaceAdmittance) and model.sample_period == period
+        assert scenario.admittance.ik_solver == ("interior_closed_form" if period else "qp")
         assert model.CreateDefaultContext().num_continuous_states() == (6 if period == 0 else 0)
     assert handles.diagram.CreateDefaultContext().num_continuous_states() == 0
     run = simulate(handles, final_time=0.05, simulator_config=scenario.simulator)
