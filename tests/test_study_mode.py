@@ -353,8 +353,7 @@ def test_task_space_admittance_leaves_the_integrator_nothing_on_a_discrete_plant
     for text, period in (("", 0.0), ("{preset: study}", H)):
         _, scenario = load_scenario("baxter_wall_contact", "baxter_task_space_admittance", text)
         handles = build(scenario)
-        model = next(s for s in handles.diagram.GetSystems()
-                     if s.get_name() == "admittance").GetSubsystemByName("task_admittance")
+        model = handles.systems["admittance"].GetSubsystemByName("task_admittance")
         assert isinstance(model, TaskSpaceAdmittance) and model.sample_period == period
         assert scenario.admittance.ik_solver == ("interior_closed_form" if period else "qp")
         assert model.CreateDefaultContext().num_continuous_states() == (6 if period == 0 else 0)

@@ -685,7 +685,7 @@ def make_task_space_admittance(plant: MultibodyPlant, frame_name: str,
         config.M_d, config.C_d, config.K_d, f_size=3 if config.wrench == "translational" else 6,
         rotational=rotational, M_d_rot=config.M_d_rot, C_d_rot=config.C_d_rot,
         K_d_rot=config.K_d_rot,
-        sample_period=sample_period if discrete_time and sample_period > 0 else 0.0))
+        sample_period=sample_period if discrete_time else 0.0))
     ik = builder.AddNamedSystem("differential_ik",
                                 DifferentialIKReference(plant, frame_name, config, position_limits))
     # DesiredPose's motion, split in C++: [x_d, ẋ_d, ẍ_d] to the admittance,
