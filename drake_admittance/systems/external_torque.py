@@ -117,5 +117,10 @@ class ExternalTorqueSource(LeafSystem):
         return self._amp * np.sin(self._freq * (t - c.t_on))
 
     def _calc(self, context, output) -> None:
-        x = self._x.Eval(context) if isinstance(self._config, LinearStateTorque) else None
-        output.SetFromVector(self.torque(context.get_time(), x))
+        # The state only where the linear law acts: outside its window the
+        # torque is zero and the input is not evaluated.
+        t = context.get_time()
+        c = self._config
+        x = (self._x.Eval(context)
+             if isinstance(c, LinearStateTorque) and c.t_on <= t < c.t_off else None)
+        output.SetFromVector(self.torque(t, x))
