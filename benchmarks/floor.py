@@ -4,7 +4,7 @@ shipped and with the work of its Python systems removed.
     python benchmarks/floor.py baxter_admittance --final-time 3
     python benchmarks/floor.py planar_no_saturation --final-time 5 --repeats 5
 
-Four measurements, each in a fresh process, CPU time, the best of
+Measurements each in a fresh process, CPU time, the best of
 ``--repeats`` alternated runs (the machine's speed drifts, see
 benchmarks/README.md):
 
@@ -24,6 +24,10 @@ benchmarks/README.md):
   closed loop changes (zero or frozen commands), so only the cost per step
   and per evaluation are meaningful; the bound on the real-time factor
   applies that cost to the shipped run's steps and evaluations;
+- ``per_period`` and ``per_period, no Python``: the scenario with
+  ``controller.weight_update: per_period`` alone (the continuous plant),
+  as shipped and with the same callbacks emptied, for a sampled NN
+  controller only;
 - ``study mode``: the scenario with ``preset: study`` (per-period weights,
   discrete SAP plant; docs/study_mode.md), for a sampled controller only:
   its steps and evaluations are the discrete plant's, so compare its
@@ -117,7 +121,7 @@ def _run(simulator, final_time: float) -> dict:
             "evaluations": integrator.get_num_derivative_evaluations()}
 
 
-def _diagram_run(name: str, final_time: float, stub: bool, study: bool = False) -> dict:
+def _diagram_run(name: str, final_time: float, stub: bool, mode: str = "default") -> dict:
     from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
     from drake_admittance.experiment.run import build
@@ -126,9 +130,11 @@ def _diagram_run(name: str, final_time: float, stub: bool, study: bool = False) 
     if stub:
         _no_python_work()
     scenario = _scenario(name, final_time)
-    if study:
+    if mode == "study":
         scenario.preset = "study"
         expand_preset(scenario)
+    elif mode == "per_period":
+        scenario.controller.weight_update = "per_period"
     handles = build(scenario)
     simulator = Simulator(handles.diagram)
     ApplySimulatorConfig(scenario.simulator, simulator)
@@ -174,10 +180,11 @@ def _one(kind: str, name: str, final_time: float, extra: str) -> dict:
         return _diagram_run(name, final_time, stub=False)
     if kind == "stubbed":
         return _diagram_run(name, final_time, stub=True)
-    if kind == "study":
-        return _diagram_run(name, final_time, stub=False, study=True)
-    if kind == "study_stubbed":
-        return _diagram_run(name, final_time, stub=True, study=True)
+    for mode in ("study", "per_period"):
+        if kind == mode:
+            return _diagram_run(name, final_time, stub=False, mode=mode)
+        if kind == f"{mode}_stubbed":
+            return _diagram_run(name, final_time, stub=True, mode=mode)
     if kind == "reference":
         return _reference(name, final_time)
     sizes, step = json.loads(extra)
@@ -210,10 +217,15 @@ def main(argv=None) -> int:
     if args.repeats < 1:
         parser.error(f"--repeats: must be at least 1, got {args.repeats}")
     # (Also a clear error for an unknown name.)
-    sampled = _scenario(args.scenario, args.final_time).control_period > 0
+    scenario = _scenario(args.scenario, args.final_time)
+    sampled = scenario.control_period > 0
     name, T = args.scenario, args.final_time
-    kinds = ("shipped", "stubbed", "study", "study_stubbed", "reference") if sampled else (
-        "shipped", "stubbed", "reference")
+    kinds = ["shipped", "stubbed"]
+    if sampled:
+        if hasattr(scenario.controller, "weight_update"):
+            kinds += ["per_period", "per_period_stubbed"]
+        kinds += ["study", "study_stubbed"]
+    kinds.append("reference")
     best: dict[str, dict] = {}
     for _ in range(args.repeats):
         for kind in kinds:
@@ -229,8 +241,9 @@ def main(argv=None) -> int:
     print(f"{name}, {T:g} s simulated, best of {args.repeats} (CPU time); continuous "
           f"states {shipped['state_sizes']}")
     print(f"{'':22s} {'steps':>7s} {'evals':>7s} {'µs/step':>8s} {'µs/eval':>8s} {'RTF':>7s}")
-    labels = {"shipped": "shipped", "stubbed": "no Python work", "study": "study mode",
-              "study_stubbed": "study, no Python work",
+    labels = {"shipped": "shipped", "stubbed": "no Python work",
+              "per_period": "per_period", "per_period_stubbed": "per_period, no Python",
+              "study": "study mode", "study_stubbed": "study, no Python work",
               "reference": "C++ reference", "integrator": "C++ integrator only"}
     for kind, label in labels.items():
         if kind not in best:
@@ -245,6 +258,10 @@ def main(argv=None) -> int:
     bound = T / (per_eval * shipped["evaluations"])
     print(f"bound on the shipped run's real-time factor with no Python work: {bound:.2f} "
           f"(its {shipped['evaluations']} evaluations at {1e6 * per_eval:.1f} µs each)")
+    reference = best["reference"]["cpu_s"]
+    ratios = [f"{labels[kind]} {reference / best[kind]['cpu_s']:.2f}"
+              for kind in labels if kind in best and kind not in ("reference", "integrator")]
+    print("real-time factor ÷ the C++ reference's: " + ", ".join(ratios))
     return 0
 
 

@@ -111,11 +111,17 @@ def test_floor_script_stubs_the_python_work_and_keeps_the_steps():
     # Three evaluations per RK3 step, and at most two rejected steps (the
     # held command of the stubbed controller moves the arm differently).
     assert 3 * stubbed["steps"] <= stubbed["evaluations"] <= 3 * (stubbed["steps"] + 2)
+    # The per_period rows: the weights leave the continuous state, the
+    # continuous plant still steps about once per period.
+    for row in (one("per_period"), one("per_period_stubbed")):
+        assert row["state_sizes"] == [14]
+        assert 50 <= row["steps"] <= 60
     result = subprocess.run(
         [sys.executable, str(script), "planar_no_saturation", "--final-time", "0.05",
          "--repeats", "1"], capture_output=True, text=True, timeout=300, check=True)
     for label in ("shipped", "no Python work", "C++ reference", "C++ integrator only",
-                  "bound on the shipped run's real-time factor"):
+                  "bound on the shipped run's real-time factor",
+                  "real-time factor ÷ the C++ reference's: shipped"):
         assert label in result.stdout
     bad = subprocess.run([sys.executable, str(script), "no_such_scenario"],
                          capture_output=True, text=True, timeout=120)
