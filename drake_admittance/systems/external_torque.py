@@ -89,7 +89,8 @@ class ExternalTorqueSource(LeafSystem):
         self._n = n
         self._config = config
         self._x = self.DeclareVectorInputPort("x", 2 * n)
-        if isinstance(config, LinearStateTorque):
+        self._reads_state = isinstance(config, LinearStateTorque)
+        if self._reads_state:
             self._a = per_joint(config.a, n)
             self._b = per_joint(config.b, n)
             prerequisites = {self.time_ticket(), self.input_port_ticket(self._x.get_index())}
@@ -104,13 +105,18 @@ class ExternalTorqueSource(LeafSystem):
             raise TypeError(f"unknown external torque type {type(config).__name__}")
         self.DeclareVectorOutputPort("tau_ext", n, self._calc, prerequisites_of_calc=prerequisites)
 
+    def acts_at(self, t: float) -> bool:
+        """Whether t is in the window t_on ≤ t < t_off where the torque acts."""
+        return self._config.t_on <= t < self._config.t_off
+
     def torque(self, t: float, x: np.ndarray | None) -> np.ndarray:
-        """τ_ext at time t and plant state x."""
+        """τ_ext at time t and plant state x (x unused outside the window
+        and by the laws of time only)."""
         c = self._config
         n = self._n
-        if not c.t_on <= t < c.t_off:
+        if not self.acts_at(t):
             return np.zeros(n)
-        if isinstance(c, LinearStateTorque):
+        if self._reads_state:
             return self._a * x[n:] + self._b * x[:n]
         if isinstance(c, ConstantTorque):
             return self._value.copy()
@@ -120,7 +126,5 @@ class ExternalTorqueSource(LeafSystem):
         # The state only where the linear law acts: outside its window the
         # torque is zero and the input is not evaluated.
         t = context.get_time()
-        c = self._config
-        x = (self._x.Eval(context)
-             if isinstance(c, LinearStateTorque) and c.t_on <= t < c.t_off else None)
+        x = self._x.Eval(context) if self._reads_state and self.acts_at(t) else None
         output.SetFromVector(self.torque(t, x))
