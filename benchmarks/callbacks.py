@@ -44,8 +44,8 @@ import time
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
-from drake_admittance.experiment.run import build
-from drake_admittance.experiment.scenario import load_scenario, shipped_scenario_file
+from drake_admittance.config.scenario_file import load_scenario, shipped_scenario_file
+from drake_admittance.runs.run import build
 
 
 def _best(call, number: int, repeats: int) -> float:

@@ -100,7 +100,7 @@ def _no_python_work() -> None:
 
 
 def _scenario(name: str, final_time: float):
-    from drake_admittance.experiment.scenario import load_scenario, shipped_scenario_file
+    from drake_admittance.config.scenario_file import load_scenario, shipped_scenario_file
 
     path = shipped_scenario_file(name)
     if path is None:
@@ -124,8 +124,8 @@ def _run(simulator, final_time: float) -> dict:
 def _diagram_run(name: str, final_time: float, stub: bool, mode: str = "default") -> dict:
     from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
-    from drake_admittance.experiment.run import build
-    from drake_admittance.experiment.scenario import expand_preset
+    from drake_admittance.config.scenario import expand_preset
+    from drake_admittance.runs.run import build
 
     if stub:
         _no_python_work()

@@ -34,12 +34,12 @@ def digest(signals: dict) -> dict[str, str]:
 def scenario_digests(final_time: float, only: list[str] | None = None) -> dict[str, dict]:
     import numpy as np
 
-    from drake_admittance.experiment.run import run_scenario
-    from drake_admittance.experiment.scenario import (
+    from drake_admittance.config.scenario_file import (
         apply_override,
         read_scenario_file,
         shipped_scenario_files,
     )
+    from drake_admittance.runs.run import run_scenario
 
     result = {}
     for path in shipped_scenario_files():

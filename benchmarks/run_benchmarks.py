@@ -123,7 +123,7 @@ CLOCKS = {"wall": time.perf_counter, "cpu": time.process_time}
 
 def _scenario_run(scenario, accuracy=None, clock=time.perf_counter) -> tuple[dict, dict]:
     from drake_admittance.diagram.simulate import simulate
-    from drake_admittance.experiment.run import build
+    from drake_admittance.runs.run import build
 
     scenario = copy.deepcopy(scenario)
     if accuracy is not None:
@@ -148,7 +148,7 @@ MODES = {"default": ("default",), "per_period": ("per_period",), "study": ("stud
 def _variant(scenario, mode: str):
     """The scenario in ``mode`` (a copy), or None where the mode does not
     apply (a continuous-time controller)."""
-    from drake_admittance.experiment.scenario import expand_preset
+    from drake_admittance.config.scenario import expand_preset
 
     if mode == "default":
         return scenario
@@ -176,7 +176,7 @@ def _max_deviation(log, tight_log) -> float:
 def benchmark_one(args) -> dict:
     path, name, accuracy_check, final_time, reference, modes, clock_name, repeats = args
     clock = CLOCKS[clock_name]
-    from drake_admittance.experiment.scenario import load_scenario
+    from drake_admittance.config.scenario_file import load_scenario
 
     _, scenario = load_scenario(path, name)
     if final_time is not None:
@@ -231,7 +231,7 @@ def benchmark_one(args) -> dict:
 
 
 def _expected_cost(task) -> tuple:
-    from drake_admittance.experiment.scenario import load_scenario
+    from drake_admittance.config.scenario_file import load_scenario
 
     path, name = task[:2]
     _, scenario = load_scenario(path, name)
@@ -240,7 +240,7 @@ def _expected_cost(task) -> tuple:
 
 
 def main(argv=None) -> int:
-    from drake_admittance.experiment.scenario import read_scenario_file, shipped_scenario_files
+    from drake_admittance.config.scenario_file import read_scenario_file, shipped_scenario_files
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="benchmark.json", help="JSON file to write")

@@ -102,7 +102,7 @@ def main() -> None:
                 if total < best[way][0]:
                     best[way] = (total, sim)
         (t_run, sim_run), (t1, sim1), (t2, _) = best["run"], best["sweep1"], best["sweep2"]
-        from drake_admittance.experiment.executor import Executor
+        from drake_admittance.studies.executor import Executor
 
         starts = {}
         for n in (1, 2):

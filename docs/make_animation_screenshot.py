@@ -19,7 +19,7 @@ import tempfile
 from pathlib import Path
 
 from drake_admittance import load_scenario, run_scenario
-from drake_admittance.experiment import animate
+from drake_admittance.figures import animate
 
 HERE = Path(__file__).resolve().parent
 NAME = "baxter_wall_admittance"

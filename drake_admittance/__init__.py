@@ -13,20 +13,22 @@ The short public API::
     table = load_sweep("results/saturation_compensation_map")  # a sweep's results.csv
 
 The layers, each a subpackage: ``common`` → ``plant`` → ``systems``,
-``task_space`` → ``controllers`` → ``diagram`` → ``experiment``.
+``task_space`` → ``controllers`` → ``diagram`` → ``config`` → ``results``
+→ ``figures`` → ``runs`` → ``studies`` → ``cli``.
 """
 
+from drake_admittance.config.scenario import Scenario
+from drake_admittance.config.scenario_file import load_scenario
 from drake_admittance.controllers.adaptive_impedance import AdaptiveImpedanceConfig
 from drake_admittance.controllers.adaptive_nn import AdaptiveNNConfig
 from drake_admittance.controllers.computed_torque import ComputedTorqueConfig
 from drake_admittance.controllers.pd_gravity import PdGravityConfig
 from drake_admittance.diagram.build import DiagramConfig, DiagramHandles, build_diagram
 from drake_admittance.diagram.simulate import SimulationLog, simulate
-from drake_admittance.experiment.results import Results, load_results
-from drake_admittance.experiment.run import run_scenario
-from drake_admittance.experiment.scenario import Scenario, load_scenario
-from drake_admittance.experiment.sweep import load_sweep
 from drake_admittance.plant.robot_plant import ContactConfig, ObstacleConfig, PlantConfig
+from drake_admittance.results.directory import Results, load_results
+from drake_admittance.runs.run import run_scenario
+from drake_admittance.studies.table import load_sweep
 from drake_admittance.systems.admittance import AdmittanceConfig
 from drake_admittance.systems.external_torque import (
     ConstantTorque,

@@ -4,7 +4,7 @@
 import contextlib
 import io
 
-from drake_admittance.experiment.cli import main
+from drake_admittance.cli import main
 
 
 def one_line(proc_or_err, prefix: str = "drake-admittance: error: ") -> str:

@@ -1,4 +1,4 @@
-"""The replay page (experiment/animate.py): self-contained, one keyframe per
+"""The replay page (figures/animate.py): self-contained, one keyframe per
 ~1/30 s of log, the robot's transforms equal to forward kinematics of the
 logged q, the contact-force arrow at the contact, bad input one line with
 exit 2, and (where Chromium is installed) a real browser draws the robot."""
@@ -19,9 +19,9 @@ import pytest
 from pydrake.math import RigidTransform, RollPitchYaw
 
 from drake_admittance import load_results, run_scenario
-from drake_admittance.experiment import animate
-from drake_admittance.experiment.cli import main
-from drake_admittance.experiment.scenario import load_scenario, resolve_scenario_path
+from drake_admittance.cli import main
+from drake_admittance.config.scenario_file import load_scenario, resolve_scenario_path
+from drake_admittance.figures import animate
 from drake_admittance.plant.robot_plant import PlantConfig, make_nominal_plant
 
 NAME = "planar_collision_admittance"
@@ -355,7 +355,7 @@ def test_an_animated_run_can_still_be_replaced_with_overwrite(tmp_path):
     """The page is recorded in the run's manifest, so --overwrite treats the
     directory as exactly a previous run's files."""
     out = tmp_path / "run"
-    args = [sys.executable, "-m", "drake_admittance.experiment.cli", "run",
+    args = [sys.executable, "-m", "drake_admittance.cli", "run",
             "planar_saturation_comparison", "--scenario-text", "{final_time: 0.05}",
             "--out", str(out), "--animation"]
     first = subprocess.run(args, capture_output=True, text=True, timeout=300)

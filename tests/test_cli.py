@@ -8,10 +8,10 @@ import sys
 import numpy as np
 import pytest
 
-from drake_admittance.experiment.cli import main
-from drake_admittance.experiment.results import load_results
-from drake_admittance.experiment.scenario import read_scenario_file, shipped_scenario_files
+from drake_admittance.cli import main
+from drake_admittance.config.scenario_file import read_scenario_file, shipped_scenario_files
 from drake_admittance.plant.robot_plant import robot_spec
+from drake_admittance.results.directory import load_results
 
 from cli_helpers import one_line as one_line_error
 
@@ -25,7 +25,7 @@ SHIPPED_SCENARIOS = [
 def cli(*args, cwd=None):
     """Runs the command line in a fresh interpreter."""
     return subprocess.run(
-        [sys.executable, "-m", "drake_admittance.experiment.cli", *map(str, args)],
+        [sys.executable, "-m", "drake_admittance.cli", *map(str, args)],
         capture_output=True, text=True, cwd=cwd, timeout=300,
     )
 
@@ -258,7 +258,7 @@ def test_a_closed_stdout_pipe_is_no_traceback():
     import subprocess
     import sys
 
-    proc = subprocess.Popen([sys.executable, "-m", "drake_admittance.experiment.cli", "list"],
+    proc = subprocess.Popen([sys.executable, "-m", "drake_admittance.cli", "list"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     proc.stdout.close()  # before the command has written anything
     err = proc.stderr.read().decode()

@@ -4,7 +4,7 @@ the config dataclasses."""
 import dataclasses
 from pathlib import Path
 
-from drake_admittance.experiment import scenario_doc
+from drake_admittance.config import doc as scenario_doc
 from drake_admittance.systems.saturation import SaturationConfig
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
@@ -13,7 +13,7 @@ DOCS = Path(__file__).resolve().parents[1] / "docs"
 def test_committed_scenarios_md_is_what_the_script_writes():
     committed = (DOCS / "scenarios.md").read_text(encoding="utf-8")
     assert committed == scenario_doc.render(), (
-        "docs/scenarios.md is stale: run python -m drake_admittance.experiment.scenario_doc")
+        "docs/scenarios.md is stale: run python -m drake_admittance.config.doc")
 
 
 def test_every_field_has_a_documentation_comment():
@@ -93,6 +93,6 @@ def test_committed_results_md_holds_the_signal_registry_table():
     committed = (DOCS / "results.md").read_text(encoding="utf-8")
     assert committed == scenario_doc.with_signals_table(committed), (
         "docs/results.md's signal table is stale: run "
-        "python -m drake_admittance.experiment.scenario_doc")
+        "python -m drake_admittance.config.doc")
     for signal in SIGNALS:
         assert f"| `{signal.name}` |" in committed

@@ -16,8 +16,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import drake_admittance.common.resources as resources
-from drake_admittance.experiment.cli import main
-from drake_admittance.experiment.results import load_results
+from drake_admittance.cli import main
+from drake_admittance.results.directory import load_results
 
 from cli_helpers import one_line as one_line_error
 from cli_helpers import run_main
@@ -28,7 +28,7 @@ QUICK = "final_time: 0.05, transient: 0"
 
 def cli(*args, cwd=None):
     return subprocess.run(
-        [sys.executable, "-m", "drake_admittance.experiment.cli", *map(str, args)],
+        [sys.executable, "-m", "drake_admittance.cli", *map(str, args)],
         capture_output=True, text=True, cwd=cwd, timeout=300,
     )
 
@@ -302,7 +302,7 @@ def test_compare_with_one_failing_variant(tmp_path):
 def test_sigint_saves_partial_logs_atomically(tmp_path):
     out = tmp_path / "long"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "drake_admittance.experiment.cli", "run", "baxter_admittance",
+        [sys.executable, "-m", "drake_admittance.cli", "run", "baxter_admittance",
          "--scenario-text", "{final_time: 20.0, transient: 0}", "--out", str(out),
          "--no-figures"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

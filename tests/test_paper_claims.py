@@ -8,13 +8,14 @@ full-length numbers and says which claims hold.
 import numpy as np
 import pytest
 
-from drake_admittance.diagram.simulate import simulate
-from drake_admittance.experiment.run import build, postprocess
-from drake_admittance.experiment.scenario import (
+from drake_admittance.config.scenario_file import (
     apply_override,
     load_scenario,
     resolve_scenario_path,
 )
+from drake_admittance.diagram.simulate import simulate
+from drake_admittance.runs.derived import postprocess
+from drake_admittance.runs.run import build
 
 
 def run(file: str, name: str | None = None, override: str = ""):

@@ -11,8 +11,8 @@ from drake_admittance.controllers.computed_torque import ComputedTorqueConfig
 from drake_admittance.controllers.pd_gravity import PdGravityConfig
 from drake_admittance.diagram.build import DiagramConfig, GroundTruthObserver, build_diagram
 from drake_admittance.diagram.simulate import simulate
-from drake_admittance.experiment.stability import sampled_loop_warnings
 from drake_admittance.plant.robot_plant import PlantConfig
+from drake_admittance.runs.stability import sampled_loop_warnings
 from drake_admittance.systems.admittance import AdmittanceConfig, JointAdmittance
 from drake_admittance.systems.gravity_compensation import GravityCompensation
 from drake_admittance.systems.momentum_observer import MomentumObserver, MomentumObserverConfig

@@ -5,13 +5,8 @@ import typing
 
 import pytest
 
-from drake_admittance.controllers.adaptive_impedance import AdaptiveImpedanceConfig
-from drake_admittance.controllers.adaptive_nn import AdaptiveNNConfig
-from drake_admittance.diagram.build import DiagramConfig, build_diagram
-from drake_admittance.experiment.scenario import (
-    DEFAULT_SCENARIO_FILE,
-    Scenario,
-    ScenarioError,
+from drake_admittance.config.scenario import DEFAULT_SCENARIO_FILE, Scenario, ScenarioError
+from drake_admittance.config.scenario_file import (
     apply_override,
     dump_scenario,
     load_scenario,
@@ -19,6 +14,9 @@ from drake_admittance.experiment.scenario import (
     resolve_scenario_path,
     shipped_scenario_files,
 )
+from drake_admittance.controllers.adaptive_impedance import AdaptiveImpedanceConfig
+from drake_admittance.controllers.adaptive_nn import AdaptiveNNConfig
+from drake_admittance.diagram.build import DiagramConfig, build_diagram
 from drake_admittance.systems.external_torque import ConstantTorque, LinearStateTorque
 
 SHIPPED = shipped_scenario_files()

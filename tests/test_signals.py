@@ -6,6 +6,7 @@ import dataclasses
 import numpy as np
 import pytest
 
+from drake_admittance.config.scenario_file import load_scenario
 from drake_admittance.diagram.signals import (
     BY_NAME,
     DERIVED,
@@ -16,9 +17,8 @@ from drake_admittance.diagram.signals import (
     logged_wires,
     signals_table,
 )
-from drake_admittance.experiment.results import Results, load_results
-from drake_admittance.experiment.run import run_scenario
-from drake_admittance.experiment.scenario import load_scenario
+from drake_admittance.results.directory import Results, load_results
+from drake_admittance.runs.run import run_scenario
 
 EVERY_RUN = {s.name for s in SIGNALS if s.variants == "every run"}
 

@@ -4,7 +4,7 @@ import pytest
 
 from drake_admittance.controllers.adaptive_nn import AdaptiveNNConfig
 from drake_admittance.diagram.build import DiagramConfig
-from drake_admittance.experiment.stability import stability_warnings
+from drake_admittance.runs.stability import stability_warnings
 from drake_admittance.systems.saturation_compensator import SaturationCompensatorConfig
 
 NAMES = ("joint1", "joint2")

@@ -22,10 +22,10 @@ import numpy as np
 import pytest
 
 from drake_admittance.diagram import simulate as simulate_module
-from drake_admittance.experiment import run as run_module
-from drake_admittance.experiment import store
-from drake_admittance.experiment.results import ResultsError, load_results
-from drake_admittance.experiment.store import MANIFEST_FILE, clean_stale
+from drake_admittance.results import store
+from drake_admittance.results.directory import ResultsError, load_results
+from drake_admittance.results.store import MANIFEST_FILE, clean_stale
+from drake_admittance.runs import run as run_module
 
 from cli_helpers import one_line, run_main
 
@@ -42,7 +42,7 @@ def run_args(out, *extra, text=SHORT):
 
 def cli(*args, cwd=None, umask=None):
     return subprocess.run(
-        [sys.executable, "-m", "drake_admittance.experiment.cli", *map(str, args)],
+        [sys.executable, "-m", "drake_admittance.cli", *map(str, args)],
         capture_output=True, text=True, cwd=cwd, timeout=300,
         preexec_fn=(lambda: os.umask(umask)) if umask is not None else None,
     )
@@ -50,7 +50,7 @@ def cli(*args, cwd=None, umask=None):
 
 def popen(*args):
     return subprocess.Popen(
-        [sys.executable, "-m", "drake_admittance.experiment.cli", *map(str, args)],
+        [sys.executable, "-m", "drake_admittance.cli", *map(str, args)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 

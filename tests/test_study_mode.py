@@ -4,10 +4,10 @@
 import numpy as np
 import pytest
 
+from drake_admittance.config.scenario_file import load_scenario
 from drake_admittance.controllers.adaptive_nn import AdaptiveNNConfig, AdaptiveNNController
 from drake_admittance.diagram.simulate import simulate
-from drake_admittance.experiment.run import build
-from drake_admittance.experiment.scenario import load_scenario
+from drake_admittance.runs.run import build
 
 H = 0.001
 
@@ -213,7 +213,7 @@ def test_discrete_plant_contact_parameters():
 
 
 def test_study_preset_expands_into_the_scenario_and_its_record():
-    from drake_admittance.experiment.scenario import dump_scenario
+    from drake_admittance.config.scenario_file import dump_scenario
 
     _, scenario = load_scenario("baxter_admittance", None, "{preset: study}")
     assert scenario.preset == ""
@@ -237,7 +237,7 @@ def test_study_preset_expands_into_the_scenario_and_its_record():
     ("{plant: {time_step: -0.001}}", "--scenario-text: plant.time_step: must be >= 0"),
 ])
 def test_study_mode_bad_input_is_one_line_naming_the_field(tmp_path, capsys, text, expected):
-    from drake_admittance.experiment.cli import main
+    from drake_admittance.cli import main
 
     out = tmp_path / "out"
     code = main(["run", "baxter_admittance", "--scenario-text", text, "--out", str(out),

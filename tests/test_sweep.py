@@ -11,10 +11,12 @@ import time
 import numpy as np
 import pytest
 
-from drake_admittance.experiment.cli import main
-from drake_admittance.experiment.executor import Executor
-from drake_admittance.experiment.metrics import contact_episodes, contact_metrics
-from drake_admittance.experiment.sweep import load_spec, load_sweep, parse_spec, run_sweep
+from drake_admittance.cli import main
+from drake_admittance.results.metrics import contact_episodes, contact_metrics
+from drake_admittance.studies.executor import Executor
+from drake_admittance.studies.spec import load_spec, parse_spec
+from drake_admittance.studies.sweep import run_sweep
+from drake_admittance.studies.table import load_sweep
 
 BASE = ("base: {file: planar_saturation_comparison, scenario: planar_saturation_uncompensated,"
         " overrides: {final_time: 0.4}}\n")
@@ -102,7 +104,7 @@ def test_random_draws_are_reproducible_and_recorded():
           nominal_plant.link_mass_scale: {distribution: loguniform, low: 0.8, high: 1.2}
           compensator: {distribution: choice, values: [null, {law: anti_windup}]}
         """)
-    from drake_admittance.experiment.sweep import prepare
+    from drake_admittance.studies.sweep import prepare
 
     _, a = prepare(parse_spec(text))
     _, b = prepare(parse_spec(text))
@@ -255,7 +257,7 @@ def test_sigterm_cancels_the_rest_and_keeps_the_table(tmp_path):
                  + "parameters: {saturation.tau_max: {values: [1.0, 1.2, 1.4, 1.65]}}\n")
     out = tmp_path / "sweep"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "drake_admittance.experiment.cli", "sweep", str(spec),
+        [sys.executable, "-m", "drake_admittance.cli", "sweep", str(spec),
          "--out", str(out), "--workers", "1"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 240
@@ -272,7 +274,7 @@ def test_sigterm_cancels_the_rest_and_keeps_the_table(tmp_path):
 
 
 def test_a_hung_task_is_a_timeout_and_its_worker_restarts():
-    from drake_admittance.experiment.executor import Task, sleep_task
+    from drake_admittance.studies.executor import Task, sleep_task
 
     with Executor(1, timeout_margin=1.0) as ex:
         pid = list(ex.client.run(os.getpid).values())
@@ -288,7 +290,7 @@ def test_a_hung_task_is_a_timeout_and_its_worker_restarts():
 
 
 def test_connects_to_a_running_scheduler(executor):
-    from drake_admittance.experiment.executor import Task, sleep_task
+    from drake_admittance.studies.executor import Task, sleep_task
 
     address = executor.cluster.scheduler_address
     with Executor(scheduler=address) as remote:
@@ -305,7 +307,7 @@ def test_ctrl_c_in_compare_cancels_the_members_not_finished(tmp_path):
 
     out = tmp_path / "cmp"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "drake_admittance.experiment.cli", "compare",
+        [sys.executable, "-m", "drake_admittance.cli", "compare",
          "planar_saturation_comparison", "--comparison", "planar_saturation",
          "--scenario-text", "{final_time: 1.5}", "--jobs", "1", "--out", str(out)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

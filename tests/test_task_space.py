@@ -8,24 +8,24 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from drake_admittance.common.validation import validate_config
-from drake_admittance.diagram.build import build_diagram
-from drake_admittance.diagram.simulate import simulate
-from drake_admittance.experiment.run import postprocess
-from drake_admittance.experiment.scenario import (
+from drake_admittance.config.scenario_file import (
     apply_override,
     load_scenario,
     resolve_scenario_path,
 )
+from drake_admittance.diagram.build import build_diagram
+from drake_admittance.diagram.simulate import simulate
 from drake_admittance.plant.robot_plant import BAXTER, PlantConfig, make_nominal_plant
+from drake_admittance.runs.derived import postprocess
 from drake_admittance.systems.trajectory import SinusoidTerm, SinusoidTrajectory, TrajectoryConfig
 from drake_admittance.task_space.admittance import (
     DesiredPose,
-    DifferentialIKReference,
     TaskSpaceAdmittance,
     TaskSpaceAdmittanceConfig,
-    make_task_space_admittance,
     rotation_vector,
 )
+from drake_admittance.task_space.chain import make_task_space_admittance
+from drake_admittance.task_space.differential_ik import DifferentialIKReference
 from drake_admittance.task_space.wrench_estimate import WrenchEstimator, damping_schedule
 
 from cli_helpers import run_main
@@ -577,7 +577,7 @@ def test_task_space_admittance_presses_less_than_tracking(wall_runs):
 
 
 def test_reference_yields_along_the_wall_normal(wall_runs):
-    from drake_admittance.experiment.metrics import wall_frame
+    from drake_admittance.results.metrics import wall_frame
 
     s = wall_runs["baxter_task_space_admittance"]
     _, scenario = load_scenario(resolve_scenario_path(SCENARIO_FILE), TASK_SPACE)
@@ -594,7 +594,7 @@ def test_cartesian_position_trajectory_is_tracked():
     """x_d from a Cartesian trajectory (a 5 cm circle in the y–z plane, 2 rad/s)
     instead of φ(q_d): with no wrench x_r = x_d, the IK's q_r reproduces it
     and the hand follows, while q_d (held) sets the posture and orientation."""
-    from drake_admittance.experiment.run import end_effector_positions
+    from drake_admittance.runs.derived import end_effector_positions
 
     _, scenario = load_scenario(resolve_scenario_path(SCENARIO_FILE), TASK_SPACE)
     q0 = [0.0, -1.0, 1.19, 1.94, -0.67, 1.03, -0.5]

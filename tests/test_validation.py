@@ -16,21 +16,16 @@ import yaml
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
+from drake_admittance import cli
 from drake_admittance.common.validation import CHOICES, INF_ALLOWED, check_fields, config_fields
+from drake_admittance.config.scenario import MAX_FILE_BYTES, Comparison, Scenario, ScenarioError
+from drake_admittance.config.scenario_file import read_scenario_file
 from drake_admittance.controllers.adaptive_impedance import AdaptiveImpedanceConfig
 from drake_admittance.controllers.adaptive_nn import AdaptiveNNConfig, NetworkGains
 from drake_admittance.controllers.computed_torque import ComputedTorqueConfig
 from drake_admittance.controllers.pd_gravity import PdGravityConfig
 from drake_admittance.controllers.rbf import RbfConfig
 from drake_admittance.diagram.build import DiagramConfig, GroundTruthObserver, ZeroObserver
-from drake_admittance.experiment import cli
-from drake_admittance.experiment.scenario import (
-    MAX_FILE_BYTES,
-    Comparison,
-    Scenario,
-    ScenarioError,
-    read_scenario_file,
-)
 from drake_admittance.plant.robot_plant import ContactConfig, ObstacleConfig, PlantConfig
 from drake_admittance.systems.admittance import AdmittanceConfig
 from drake_admittance.systems.external_torque import (
@@ -256,7 +251,7 @@ def run_cli(tmp_path, monkeypatch, case, *args, text=None):
         argv += ["--scenario-text", os.fsdecode(text)]  # as argv decodes it
     if case in IN_SUBPROCESS:
         proc = subprocess.run(
-            [sys.executable, "-m", "drake_admittance.experiment.cli",
+            [sys.executable, "-m", "drake_admittance.cli",
              *(os.fsencode(a) for a in argv)],
             capture_output=True, cwd=tmp_path, timeout=120)
         return proc.returncode, proc.stderr.decode("utf-8", "replace")

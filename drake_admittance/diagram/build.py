@@ -85,10 +85,8 @@ from drake_admittance.systems.saturation_compensator import (
     SaturationCompensatorConfig,
 )
 from drake_admittance.systems.trajectory import SinusoidTrajectory, TrajectoryConfig
-from drake_admittance.task_space.admittance import (
-    TaskSpaceAdmittanceConfig,
-    make_task_space_admittance,
-)
+from drake_admittance.task_space.admittance import TaskSpaceAdmittanceConfig
+from drake_admittance.task_space.chain import make_task_space_admittance
 
 
 @dataclass

@@ -47,27 +47,20 @@ import sys
 import time
 from pathlib import Path
 
-from drake_admittance.experiment.animate import write_animation
-from drake_admittance.experiment.interrupt import Interrupted, exit_status, terminate_raises
-from drake_admittance.experiment.results import LOG_FILE, ResultsError
-from drake_admittance.experiment.run import (
-    OutputDirError,
-    ResultsWriteError,
-    VariantError,
-    build,
-    check_output_dir,
-    remake_figures,
-    run_comparison,
-    run_scenario,
-)
-from drake_admittance.experiment.scenario import (
-    FIGURE_KINDS,
-    ScenarioError,
+from drake_admittance.common.interrupt import Interrupted, exit_status, terminate_raises
+from drake_admittance.config.scenario import FIGURE_KINDS, ScenarioError
+from drake_admittance.config.scenario_file import (
     build_error,
     read_scenario_file,
     resolve_scenario_path,
     shipped_scenario_files,
 )
+from drake_admittance.figures.animate import write_animation
+from drake_admittance.figures.remake import remake_figures
+from drake_admittance.results.directory import LOG_FILE, ResultsError
+from drake_admittance.results.store import OutputDirError, ResultsWriteError
+from drake_admittance.runs.run import VariantError, build, check_output_dir, run_scenario
+from drake_admittance.studies.compare import run_comparison
 
 PROG = "drake-admittance"
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -309,7 +302,8 @@ def _cmd_compare(args) -> int:
 
 
 def _cmd_sweep(args) -> int:
-    from drake_admittance.experiment.sweep import load_spec, resolve_spec_path, run_sweep
+    from drake_admittance.studies.spec import load_spec, resolve_spec_path
+    from drake_admittance.studies.sweep import run_sweep
 
     if args.workers is not None and args.workers < 1:
         raise BadInput(f"sweep: --workers: must be >= 1, got {args.workers}")
@@ -345,7 +339,7 @@ def _cmd_list(args) -> int:
         for name, comparison in scenario_file.comparisons.items():
             print(f"  {name:<{width}}  [comparison of {len(comparison.scenarios)}] "
                   f"{comparison.description}")
-    from drake_admittance.experiment.sweep import load_spec, shipped_studies
+    from drake_admittance.studies.spec import load_spec, shipped_studies
 
     studies = shipped_studies()
     if studies:

@@ -96,8 +96,8 @@ def run_task(text: str, name: str, out_dir: str, wall_time_limit: float | None =
     try:
         from pydrake.common.yaml import yaml_load_typed
 
-        from drake_admittance.experiment.run import run_scenario
-        from drake_admittance.experiment.scenario import Scenario
+        from drake_admittance.config.scenario import Scenario
+        from drake_admittance.runs.run import run_scenario
 
         scenario = yaml_load_typed(schema=Scenario, data=text, child_name=name)
         outcome = run_scenario(scenario, out_dir, name=name, figures=figures,

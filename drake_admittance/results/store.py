@@ -47,7 +47,7 @@ import time
 import uuid
 from pathlib import Path
 
-from drake_admittance.experiment.interrupt import deferred
+from drake_admittance.common.interrupt import deferred
 
 MANIFEST_FILE = "manifest.json"
 MANIFEST_FORMAT = "drake-admittance results"

@@ -20,13 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_admittance.experiment.sweep import (
-    ROW_STATUSES,
-    SPEC_FILE,
-    SweepTable,
-    load_sweep,
-    parse_spec,
-)
+from drake_admittance.studies.spec import ROW_STATUSES, SPEC_FILE, parse_spec
+from drake_admittance.studies.table import SweepTable, load_sweep
 
 
 def _safe(name: str) -> str:

@@ -1,5 +1,5 @@
 """Runs a scenario end to end: build, simulate, post-process, write the
-results directory; and several scenarios side by side.
+results directory.
 
 The results directory is written through :mod:`.store`: into a temporary
 directory beside the target, moved into place at the end, never replacing
@@ -12,63 +12,43 @@ stop it with its logs so far and status "interrupted".
 from __future__ import annotations
 
 import contextlib
-import json
 import os
 import signal
 import sys
 import time
 import warnings as warnings_module
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from drake_admittance.common.interrupt import stop_requests
+from drake_admittance.config.scenario import Scenario
+from drake_admittance.config.scenario_file import dump_scenario
 from drake_admittance.diagram.build import DiagramHandles, build_diagram
 from drake_admittance.diagram.simulate import SimulationFailure, SimulationLog, simulate
-from drake_admittance.experiment.derived import end_effector_positions, postprocess
-from drake_admittance.experiment.interrupt import stop_requests
-from drake_admittance.experiment.metrics import compute_metrics, run_statistics, wall_frame
-from drake_admittance.experiment.results import (
-    LOG_FILE,
+from drake_admittance.plant.robot_plant import robot_spec
+from drake_admittance.results.directory import (
     Results,
     ResultsError,
     check_signals,
-    load_results,
     write_log,
     write_metrics,
     write_scenario,
 )
-from drake_admittance.experiment.scenario import (
-    Comparison,
-    Scenario,
-    dump_scenario,
-    validate_joints,
-)
-from drake_admittance.experiment.stability import sampled_loop_warnings, stability_warnings
-from drake_admittance.experiment.store import (
-    OutputDirError,
+from drake_admittance.results.metrics import compute_metrics, run_statistics, wall_frame
+from drake_admittance.results.store import (
     PendingDir,
-    PublishConflict,
     ResultsWriteError,
     check_target,
-    record_files,
 )
-from drake_admittance.plant.robot_plant import robot_spec
-
-__all__ = [
-    "COMPARISON_FILE", "STATUSES", "CompareOutcome", "OutputDirError", "PublishConflict",
-    "ResultsWriteError", "RunOutcome", "VariantError", "build", "check_output_dir",
-    "end_effector_positions", "is_comparison_dir", "load_comparison", "postprocess",
-    "remake_figures", "run_comparison", "run_scenario", "save_comparison_figures",
-]
+from drake_admittance.runs.derived import postprocess
+from drake_admittance.runs.stability import sampled_loop_warnings, stability_warnings
 
 WARNING_PREFIX = "drake-admittance: warning: "
 # Statuses of a results directory: a complete run, and three ways to end early.
 STATUSES = ("ok", "failed", "timeout", "interrupted")
-
-COMPARISON_FILE = "comparison.json"
-
 
 class VariantError(ValueError):
     """A scenario of a comparison failed validation; ``name`` says which."""
@@ -98,11 +78,6 @@ class RunOutcome:
     @property
     def ok(self) -> bool:
         return self.status == "ok"
-
-
-def is_comparison_dir(directory: str | Path) -> bool:
-    return (Path(directory) / COMPARISON_FILE).is_file()
-
 
 def check_output_dir(path: str | Path, overwrite: bool) -> Path:
     """Raises OutputDirError unless ``path`` can receive new results (see
@@ -263,7 +238,7 @@ def _write(directory: Path, scenario: Scenario, name: str, run: _Run, metrics: d
             write_log(directory, run.signals, scenario.num_joints)
     write_metrics(directory, metrics)
     if figures and run.status == "ok":
-        from drake_admittance.experiment.plotting import save_figures
+        from drake_admittance.figures.plotting import save_figures
 
         save_figures(_results_from(name, scenario, metrics, run.signals, directory),
                      directory)
@@ -348,188 +323,3 @@ def _results_from(name, scenario, metrics, signals, path) -> Results:
     for k, v in signals.items():
         setattr(results, k, v)
     return results
-
-
-# ------------------------------------------------------------------ compare
-
-
-@dataclass
-class CompareOutcome:
-    path: Path
-    outcomes: list[RunOutcome]
-    note: str = ""
-    # The signal that interrupted the comparison (SIGINT, SIGTERM), 0 if none.
-    interrupted: int = 0
-
-    @property
-    def ok(self) -> bool:
-        return all(o.ok for o in self.outcomes)
-
-
-def run_comparison(
-    scenarios: Sequence[tuple[str, Scenario]],
-    out_dir: str | Path,
-    *,
-    comparison: Comparison | None = None,
-    overwrite: bool = False,
-    jobs: int | None = None,
-    progress: bool = False,
-    figures: bool = True,
-    wall_time_limit: float | None = None,
-    scheduler: str | None = None,
-    scheduler_file: str | None = None,
-) -> CompareOutcome:
-    """Runs each (name, scenario) as a task of the engine
-    (:mod:`~drake_admittance.experiment.executor`): on ``jobs`` local worker
-    processes (default: the number of CPUs), or on the cluster of
-    ``scheduler`` / ``scheduler_file``, into ``out_dir/<name>``, then writes
-    ``comparison.json`` and, with ``figures``, each member's and the overlaid
-    figures into ``out_dir``.
-
-    A member that fails, times out or whose worker dies is a status, never
-    an abort. Ctrl-C or SIGTERM cancels the members not finished: their
-    status is "not run", the finished ones are kept, and nothing is drawn.
-
-    Every scenario is validated and built once in this process first, so bad
-    input raises (ValueError naming the field) before any simulation.
-    ``wall_time_limit`` applies to each scenario (see :func:`run_scenario`).
-    """
-    check_target(out_dir, overwrite)
-    names = [name for name, _ in scenarios]
-    if not names:
-        raise ValueError("scenarios: need at least one scenario to compare")
-    if len(set(names)) != len(names):
-        raise ValueError(f"scenarios: a scenario is listed twice: {names}")
-    comparison = comparison or Comparison(scenarios=names)
-    texts = []
-    for name, scenario in scenarios:
-        try:
-            build(scenario)
-        except ValueError as e:
-            raise VariantError(name, e) from e
-        validate_joints(comparison.plot_joints, scenario.num_joints, "plot_joints")
-        texts.append(dump_scenario(scenario, name))
-    if jobs is None:
-        jobs = os.cpu_count() or 1
-    if jobs < 1:
-        raise ValueError(f"jobs: must be >= 1, got {jobs}")
-    if wall_time_limit is not None and not wall_time_limit > 0:
-        raise ValueError(f"wall_time_limit: must be > 0, got {wall_time_limit}")
-    from drake_admittance.experiment.executor import NOT_RUN, Executor, Interrupted, Task
-
-    jobs = min(jobs, len(names))
-    pending = PendingDir(out_dir, overwrite=overwrite, kind="comparison")
-    tmp = pending.path
-    interrupted = 0
-    try:
-        tasks = [Task(key=name, name=name, text=text, out_dir=str(tmp / name),
-                      wall_time_limit=wall_time_limit, figures=figures)
-                 for text, name in zip(texts, names, strict=True)]
-
-        def report(task, result):
-            if progress:
-                print(f"{task.name}: {result['status']}"
-                      + (f" ({result['error']})" if result["error"] else ""),
-                      file=sys.stderr, flush=True)
-
-        with Executor(None if (scheduler or scheduler_file) else jobs, scheduler=scheduler,
-                      scheduler_file=scheduler_file) as executor:
-            try:
-                results = executor.map(tasks, on_done=report)
-            except Interrupted as e:
-                results, interrupted = e.results, int(e.signum)
-        not_run = {"status": NOT_RUN, "metrics": {}, "error": "not run (interrupted)"}
-        outcomes = [
-            RunOutcome(tmp / name, name, r["status"], r["metrics"], r["error"])
-            for name in names for r in [results.get(name, not_run)]
-        ]
-        summary = {
-            "description": comparison.description,
-            "scenarios": names,
-            "figures": list(comparison.figures),
-            "plot_joints": list(comparison.plot_joints),
-            "status": {o.name: o.status for o in outcomes},
-        }
-        complete = all(o.ok for o in outcomes)
-        try:
-            (tmp / COMPARISON_FILE).write_text(json.dumps(summary, indent=2) + "\n")
-            if figures and complete:
-                save_comparison_figures(tmp)
-            path, note = pending.publish(
-                "ok" if complete else "interrupted" if interrupted else "failed")
-        except OSError as e:
-            raise ResultsWriteError(
-                f"{pending.target}: could not write the results: {e.strerror or e}") from None
-    except BaseException:
-        pending.discard()
-        raise
-    if path == pending.target and os.fspath(out_dir) != os.fspath(path):
-        path = Path(out_dir)  # written through a symlink: name it as given
-    return CompareOutcome(path, [
-        RunOutcome(path / o.name, o.name, o.status, o.metrics, o.error) for o in outcomes
-    ], note, interrupted)
-
-
-def _comparison_summary(d: Path) -> dict:
-    """The comparison.json of ``d``, checked; ResultsError naming it."""
-    path = d / COMPARISON_FILE
-    try:
-        summary = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
-        raise ResultsError(f"{path}: unreadable: {e}") from None
-    if not isinstance(summary, dict):
-        raise ResultsError(f"{path}: must be a JSON object, got {type(summary).__name__}")
-    names = summary.get("scenarios")
-    if (not isinstance(names, list) or not names
-            or not all(isinstance(n, str) and n and Path(n).name == n and n not in (".", "..")
-                       for n in names)):
-        raise ResultsError(f"{path}: scenarios: must be a non-empty list of member names")
-    for key, kind in (("figures", str), ("plot_joints", int)):
-        value = summary.get(key) or []
-        if not isinstance(value, list) or not all(isinstance(v, kind) for v in value):
-            raise ResultsError(f"{path}: {key}: must be a list of {kind.__name__}")
-    return summary
-
-
-def load_comparison(directory: str | Path) -> tuple[dict, list[Results]]:
-    """The comparison summary and each member's Results (ResultsError naming
-    the file that is missing or damaged)."""
-    d = Path(directory)
-    summary = _comparison_summary(d)
-    return summary, [load_results(d / name) for name in summary["scenarios"]]
-
-
-def save_comparison_figures(directory: str | Path, kinds: Sequence[str] | None = None
-                            ) -> list[Path]:
-    """(Re)draws the overlaid figures of a comparison directory."""
-    from drake_admittance.experiment.plotting import save_figures
-
-    summary, members = load_comparison(directory)
-    kinds = list(kinds or summary.get("figures") or [])
-    return save_figures(members, directory, kinds or None, summary.get("plot_joints") or None)
-
-
-def remake_figures(directory: str | Path, kinds: Sequence[str] | None = None) -> list[Path]:
-    """Redraws the figures of a results or comparison directory from its
-    files, without simulating (and records them in its manifest)."""
-    from drake_admittance.experiment.plotting import save_figures
-    from drake_admittance.experiment.store import MANIFEST_FILE
-
-    d = Path(directory)
-    if is_comparison_dir(d):
-        summary, _ = load_comparison(d)
-        paths = []
-        for name in summary["scenarios"]:
-            paths += remake_figures(d / name, kinds)
-        paths += save_comparison_figures(d, kinds)
-        manifests = [d / name / MANIFEST_FILE for name in summary["scenarios"]]
-        record_files(d, paths + [m for m in manifests if m.is_file()])
-        return paths
-    results = load_results(d)
-    if not results.ok:
-        raise OutputDirError(f"{d}: the run has status '{results.status}'; nothing to plot")
-    if not (d / LOG_FILE).is_file():
-        raise OutputDirError(f"{d / LOG_FILE}: missing")
-    paths = save_figures(results, d, kinds)
-    record_files(d, paths)
-    return paths

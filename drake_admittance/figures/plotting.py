@@ -31,9 +31,9 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from drake_admittance.experiment.metrics import wall_frame
-from drake_admittance.experiment.results import Results
-from drake_admittance.experiment.scenario import FIGURE_KINDS, Scenario
+from drake_admittance.config.scenario import FIGURE_KINDS, Scenario
+from drake_admittance.results.directory import Results
+from drake_admittance.results.metrics import wall_frame
 from drake_admittance.systems.momentum_observer import MomentumObserverConfig
 
 _COLORS = ("tab:blue", "tab:red", "tab:green", "tab:purple", "tab:orange", "tab:brown")

@@ -34,12 +34,8 @@ import numpy as np
 from drake_admittance.diagram.signals import NAMES as SIGNAL_NAMES
 from drake_admittance.diagram.signals import SignalError
 from drake_admittance.diagram.signals import check_signals as check_registry_signals
-from drake_admittance.experiment.scenario import (
-    Scenario,
-    ScenarioError,
-    dump_scenario,
-    read_scenario_file,
-)
+from drake_admittance.config.scenario import Scenario, ScenarioError
+from drake_admittance.config.scenario_file import dump_scenario, read_scenario_file
 from drake_admittance.plant.robot_plant import robot_spec
 
 SCENARIO_FILE = "scenario.yaml"
@@ -133,7 +129,7 @@ def write_metrics(directory: Path, metrics: dict) -> Path:
 def is_results_dir(directory: str | Path) -> bool:
     """True if ``directory`` is a results directory written by this program:
     it has a manifest (see store) and a scenario.yaml and metrics.json."""
-    from drake_admittance.experiment.store import read_manifest
+    from drake_admittance.results.store import read_manifest
 
     d = Path(directory)
     return (read_manifest(d) is not None and (d / SCENARIO_FILE).is_file()

@@ -1,0 +1,2 @@
+"""Figures of results directories (``plotting``, ``remake``) and the replay
+page (``replay``: frames from a log; ``animate``: the Meshcat page)."""
