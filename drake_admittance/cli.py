@@ -61,6 +61,12 @@ from drake_admittance.results.directory import LOG_FILE, ResultsError
 from drake_admittance.results.store import OutputDirError, ResultsWriteError
 from drake_admittance.runs.run import VariantError, build, check_output_dir, run_scenario
 from drake_admittance.studies.compare import run_comparison
+from drake_admittance.studies.executor import (
+    CONNECT_TIMEOUT,
+    ClusterError,
+    check_dashboard_available,
+    scheduler_file_address,
+)
 
 PROG = "drake-admittance"
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -99,9 +105,9 @@ def make_parser() -> argparse.ArgumentParser:
     compare.add_argument("--scenario-name", action="append", default=[],
                          help="a scenario to compare (repeat)")
     compare.add_argument("--comparison", help="a comparison listed in the file")
-    compare.add_argument("--jobs", type=int, default=None,
-                         help="local worker processes (default: number of CPUs)")
     _cluster(compare)
+    compare.add_argument("--jobs", type=int, default=None, dest="jobs",
+                         help=argparse.SUPPRESS)  # the former name of --workers
     _common(compare)
 
     sweep = sub.add_parser("sweep", help="run a parameter sweep (a spec file or a shipped "
@@ -110,8 +116,6 @@ def make_parser() -> argparse.ArgumentParser:
                        help="sweep spec file or shipped study name (scenarios/studies)")
     sweep.add_argument("--out", type=Path, default=None, metavar="DIR",
                        help="sweep directory (default: results/<spec name>)")
-    sweep.add_argument("--workers", type=int, default=None,
-                       help="local worker processes (default: number of CPUs)")
     _cluster(sweep)
     sweep.add_argument("--resume", action="store_true",
                        help="continue a sweep in DIR: skip runs that are ok")
@@ -153,17 +157,40 @@ def _common(p: argparse.ArgumentParser) -> None:
 
 
 def _cluster(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="local worker processes (default: number of CPUs)")
     p.add_argument("--scheduler", default=None, metavar="ADDR",
-                   help="run on a Dask cluster, e.g. tcp://host:8786 (default: local workers)")
+                   help="run on a running Dask cluster, e.g. tcp://host:8786 (default: local "
+                   f"workers); waits at most {CONNECT_TIMEOUT:g} s for it to answer. Workers "
+                   "need no shared disk: results come back through Dask")
     p.add_argument("--scheduler-file", default=None, metavar="FILE",
-                   help="run on the Dask cluster of this scheduler file")
+                   help="run on the Dask cluster of this scheduler file (as --scheduler)")
+    p.add_argument("--dashboard", action="store_true",
+                   help="start the local cluster's Dask dashboard and print its URL (needs "
+                   "bokeh: pip install 'drake_admittance[dashboard]'); with --scheduler the "
+                   "cluster's own dashboard link is printed when it has one")
 
 
 def _check_cluster(args) -> None:
+    jobs = getattr(args, "jobs", None)
+    if jobs is not None:
+        if args.workers is not None and args.workers != jobs:
+            raise BadInput(f"{args.command}: give --workers or --jobs (the same), not both")
+        args.workers = jobs
+    if args.workers is not None and args.workers < 1:
+        raise BadInput(f"{args.command}: --workers: must be >= 1, got {args.workers}")
     if args.scheduler and args.scheduler_file:
         raise BadInput(f"{args.command}: give --scheduler or --scheduler-file, not both")
-    if args.scheduler_file and not Path(args.scheduler_file).is_file():
-        raise BadInput(f"{args.command}: --scheduler-file: no such file: {args.scheduler_file}")
+    if args.workers is not None and (args.scheduler or args.scheduler_file):
+        raise BadInput(f"{args.command}: --workers: local workers; not with --scheduler")
+    if args.dashboard and not (args.scheduler or args.scheduler_file):
+        check_dashboard_available()
+    if args.scheduler_file:
+        scheduler_file_address(args.scheduler_file)
+
+
+def _print_dashboard(url: str) -> None:
+    print(f"{PROG}: Dask dashboard: {url}", file=sys.stderr, flush=True)
 
 
 def _check_wall_time_limit(args) -> None:
@@ -272,18 +299,17 @@ def _cmd_compare(args) -> int:
     for name in names:
         scenario_file.require_name(name)
         scenarios.append((name, scenario_file.load(name, args.scenario_text)))
-    if args.jobs is not None and args.jobs < 1:
-        raise BadInput(f"compare: --jobs: must be >= 1, got {args.jobs}")
     _check_cluster(args)
     _check_wall_time_limit(args)
     out = args.out if args.out is not None else default_out
     check_output_dir(out, args.overwrite)
     try:
         outcome = run_comparison(scenarios, out, comparison=comparison,
-                                 overwrite=args.overwrite, jobs=args.jobs,
+                                 overwrite=args.overwrite, workers=args.workers,
                                  progress=sys.stderr.isatty(), figures=not args.no_figures,
                                  wall_time_limit=args.wall_time_limit,
-                                 scheduler=args.scheduler, scheduler_file=args.scheduler_file)
+                                 scheduler=args.scheduler, scheduler_file=args.scheduler_file,
+                                 dashboard=args.dashboard, on_dashboard=_print_dashboard)
     except VariantError as e:
         raise build_error(scenario_file.source, e.name, args.scenario_text, e.error) from None
     if args.animation and any((o.path / LOG_FILE).is_file() for o in outcome.outcomes):
@@ -305,8 +331,6 @@ def _cmd_sweep(args) -> int:
     from drake_admittance.studies.spec import load_spec, resolve_spec_path
     from drake_admittance.studies.sweep import run_sweep
 
-    if args.workers is not None and args.workers < 1:
-        raise BadInput(f"sweep: --workers: must be >= 1, got {args.workers}")
     _check_cluster(args)
     if args.retry_failed and not args.resume:
         raise BadInput("sweep: --retry-failed: needs --resume")
@@ -318,7 +342,8 @@ def _cmd_sweep(args) -> int:
     outcome = run_sweep(spec, out, workers=args.workers, scheduler=args.scheduler,
                         scheduler_file=args.scheduler_file, resume=args.resume,
                         retry_failed=args.retry_failed, overwrite=args.overwrite,
-                        figures=not args.no_figures, progress=True)
+                        figures=not args.no_figures, progress=True, dashboard=args.dashboard,
+                        on_dashboard=_print_dashboard)
     counts = ", ".join(f"{outcome.count(s)} {s}" for s in
                        ("ok", "failed", "timeout", "crashed", "not run") if outcome.count(s))
     skipped = f" ({outcome.skipped} kept from before)" if outcome.skipped else ""
@@ -380,7 +405,7 @@ def main(argv: list[str] | None = None) -> int:
             return EXIT_OK
         with terminate_raises():
             return COMMANDS[args.command](args)
-    except (BadInput, ScenarioError, OutputDirError, ResultsError) as e:
+    except (BadInput, ScenarioError, OutputDirError, ResultsError, ClusterError) as e:
         print(f"{PROG}: error: {_one_line(e)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except ResultsWriteError as e:

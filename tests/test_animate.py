@@ -300,7 +300,7 @@ def test_run_and_compare_write_the_page(tmp_path, capsys):
     out = tmp_path / "compare"
     assert main(["compare", "planar_collision_comparison", "--scenario-name", NAME,
                  "--scenario-name", "planar_collision_impedance", "--scenario-text",
-                 "{final_time: 0.2}", "--out", str(out), "--jobs", "1", "--no-figures",
+                 "{final_time: 0.2}", "--out", str(out), "--workers", "1", "--no-figures",
                  "--animation"]) == 0
     page = (out / animate.ANIMATION_FILE).read_text(encoding="utf-8")
     offsets = {}

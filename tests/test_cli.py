@@ -167,7 +167,7 @@ def test_compare_named_scenarios_in_process(tmp_path, capsys):
     code = main(["compare", "planar_collision_comparison",
                  "--scenario-name", "planar_collision_admittance",
                  "--scenario-name", "planar_collision_impedance",
-                 "--scenario-text", SHORT, "--out", str(out), "--jobs", "1", "--no-figures"])
+                 "--scenario-text", SHORT, "--out", str(out), "--workers", "1", "--no-figures"])
     assert code == 0, capsys.readouterr().err
     assert (out / "planar_collision_impedance" / "log.npz").is_file()
     assert not list(out.glob("*.png"))

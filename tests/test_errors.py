@@ -287,7 +287,7 @@ def test_compare_with_one_failing_variant(tmp_path):
     out = tmp_path / "cmp"
     with np.errstate(all="ignore"):
         code, err = run_main(["compare", src, "--scenario-name", "good", "--scenario-name",
-                              "bad", "--out", out, "--jobs", "1", "--no-figures"])
+                              "bad", "--out", out, "--workers", "1", "--no-figures"])
     assert code == 1
     assert f"simulation failed: {out / 'bad'}" in err
     summary = json.loads((out / "comparison.json").read_text())

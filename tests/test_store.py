@@ -150,7 +150,7 @@ def test_overwrite_replaces_only_exactly_a_previous_run(tmp_path):
 def test_overwrite_of_a_comparison_refuses_foreign_member_files(tmp_path):
     out = tmp_path / "cmp"
     args = ["compare", PLANAR, "--comparison", "planar_saturation", "--scenario-text", SHORT,
-            "--out", out, "--no-figures", "--jobs", "1"]
+            "--out", out, "--no-figures", "--workers", "1"]
     assert cli(*args).returncode == 0
     for member in ("planar_no_saturation", "planar_saturation_compensated"):
         assert_complete_run(out / member)

@@ -278,8 +278,8 @@ def test_a_hung_task_is_a_timeout_and_its_worker_restarts():
 
     with Executor(1, timeout_margin=1.0) as ex:
         pid = list(ex.client.run(os.getpid).values())
-        hung = Task("hung", "", "", "", wall_time_limit=1.0, function=sleep_task, args=(600.0,))
-        quick = Task("quick", "", "", "", wall_time_limit=30.0, function=sleep_task,
+        hung = Task("hung", "", "", wall_time_limit=1.0, function=sleep_task, args=(600.0,))
+        quick = Task("quick", "", "", wall_time_limit=30.0, function=sleep_task,
                      args=(0.1,))
         start = time.monotonic()
         results = ex.map([hung, quick])
@@ -295,7 +295,7 @@ def test_connects_to_a_running_scheduler(executor):
     address = executor.cluster.scheduler_address
     with Executor(scheduler=address) as remote:
         assert remote.cluster is None and remote.num_threads() == 2
-        results = remote.map([Task(f"t{i}", "", "", "", function=sleep_task, args=(0.01,))
+        results = remote.map([Task(f"t{i}", "", "", function=sleep_task, args=(0.01,))
                               for i in range(3)])
     assert [results[f"t{i}"]["status"] for i in range(3)] == ["ok"] * 3
 
@@ -309,7 +309,7 @@ def test_ctrl_c_in_compare_cancels_the_members_not_finished(tmp_path):
     proc = subprocess.Popen(
         [sys.executable, "-m", "drake_admittance.cli", "compare",
          "planar_saturation_comparison", "--comparison", "planar_saturation",
-         "--scenario-text", "{final_time: 1.5}", "--jobs", "1", "--out", str(out)],
+         "--scenario-text", "{final_time: 1.5}", "--workers", "1", "--out", str(out)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 240
     while time.monotonic() < deadline and proc.poll() is None:

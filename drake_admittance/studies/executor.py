@@ -1,11 +1,15 @@
 """The execution engine of ``compare`` and ``sweep``: scenarios run as tasks
 on Dask distributed workers, each in its own process.
 
-No Drake object crosses a process boundary. A task is :func:`run_task`, a
+No Drake object crosses a process boundary, and no path does: workers need
+no file system in common with the driver. A task is :func:`run_task`, a
 module-level function of plain data (the resolved scenario's YAML text, its
-name, the results directory, the wall-time limit); it writes the results
-directory with :func:`run_scenario` and returns plain data (status, metrics,
-wall time, the error's one line).
+name, the wall-time limit); it writes the results directory with
+:func:`run_scenario` into a temporary directory local to its worker and
+returns plain data: status, metrics, wall time, the error's one line, and
+the results directory's files as bytes with their manifest
+(:mod:`drake_admittance.results.transport`). The driver publishes them
+(:mod:`drake_admittance.studies.delivery`) as each task finishes.
 
 :class:`Executor` starts a local cluster (``LocalCluster(n_workers=<cores>,
 threads_per_worker=1, processes=True, dashboard_address=None)``, workers
@@ -30,8 +34,9 @@ did finish.
 
 On a cluster started by hand, the workers should run one thread with the
 thread variables above, and the scheduler should have ``allowed-failures:
-1``; the results directories must be on a file system the workers share
-with the driver.
+1``. Connecting to it waits at most :data:`CONNECT_TIMEOUT` seconds; a
+scheduler that cannot be reached, a scheduler file that does not exist or
+holds no address, raise :class:`ClusterError` (bad input) with one line.
 """
 
 from __future__ import annotations
@@ -40,6 +45,7 @@ import contextlib
 import logging
 import os
 import signal
+import tempfile
 import threading
 import time
 import uuid
@@ -47,6 +53,7 @@ import warnings
 from collections import deque
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from pathlib import Path
 
 # Environment of every worker process: one thread per worker.
 THREAD_ENV = {
@@ -68,6 +75,11 @@ DASK_CONFIG = {
     "distributed.worker.profile.enabled": False,
     "distributed.admin.system-monitor.gil.enabled": False,
 }
+# The longest wait for a running scheduler to answer [s].
+CONNECT_TIMEOUT = 10.0
+# The local cluster's dashboard (with --dashboard): Dask's usual port, on
+# this machine only; Dask takes another free port when it is in use.
+DASHBOARD_ADDRESS = "127.0.0.1:8787"
 # A task running this long past its wall_time_limit [s] has its worker restarted.
 TIMEOUT_MARGIN = 30.0
 # Statuses of a task's result besides the run's own ("ok", "failed",
@@ -82,33 +94,40 @@ def one_line(text: str) -> str:
     return " ".join(lines[-1].split()) if lines else ""
 
 
-def run_task(text: str, name: str, out_dir: str, wall_time_limit: float | None = None,
-             figures: bool = False, overwrite: bool = False) -> dict:
-    """Runs the scenario ``name`` of the YAML ``text`` into ``out_dir``.
+def run_task(text: str, name: str, wall_time_limit: float | None = None,
+             figures: bool = False) -> dict:
+    """Runs the scenario ``name`` of the YAML ``text`` into a temporary
+    directory of this process's own and returns its files.
 
-    Returns ``{"status", "metrics", "error", "wall_time", "warnings"}``;
-    never raises for a bad scenario or a failed simulation (status
-    "failed" and the error's one line)."""
+    Returns ``{"status", "metrics", "error", "wall_time", "warnings",
+    "package"}``: ``package`` is the results directory as bytes
+    (:func:`drake_admittance.results.transport.pack`), or None where the
+    run wrote none. Never raises for a bad scenario or a failed simulation
+    (status "failed" and the error's one line)."""
     for key, value in THREAD_ENV.items():
         os.environ.setdefault(key, value)
     start = time.perf_counter()
     warnings: list[str] = []
+    package = None
     try:
         from pydrake.common.yaml import yaml_load_typed
 
         from drake_admittance.config.scenario import Scenario
+        from drake_admittance.results.transport import pack
         from drake_admittance.runs.run import run_scenario
 
         scenario = yaml_load_typed(schema=Scenario, data=text, child_name=name)
-        outcome = run_scenario(scenario, out_dir, name=name, figures=figures,
-                               overwrite=overwrite, wall_time_limit=wall_time_limit,
-                               warn=warnings.append)
-        status, metrics, error = outcome.status, outcome.metrics, one_line(outcome.error)
+        with tempfile.TemporaryDirectory(prefix="drake-admittance-task-") as local:
+            outcome = run_scenario(scenario, Path(local) / name, name=name, figures=figures,
+                                   wall_time_limit=wall_time_limit, warn=warnings.append)
+            status, metrics, error = outcome.status, outcome.metrics, one_line(outcome.error)
+            package = pack(outcome.path)
     except Exception as e:  # a task reports, it does not raise
-        status, metrics = "failed", {}
+        status, metrics, package = "failed", {}, None
         error = one_line(f"{type(e).__name__}: {e}")
     return {"status": status, "metrics": metrics, "error": error,
-            "wall_time": time.perf_counter() - start, "warnings": warnings}
+            "wall_time": time.perf_counter() - start, "warnings": warnings,
+            "package": package}
 
 
 def sleep_task(seconds: float) -> dict:
@@ -124,13 +143,16 @@ class Task:
     key: str
     name: str
     text: str
-    out_dir: str
     wall_time_limit: float | None = None
     figures: bool = False
-    overwrite: bool = False
     # Test hook: run this module-level callable with these arguments instead.
     function: Callable | None = field(default=None, repr=False)
     args: tuple = ()
+
+
+class ClusterError(ValueError):
+    """The cluster cannot be used: a scheduler that does not answer, a bad
+    scheduler file, a dashboard that cannot start (bad input: exit 2)."""
 
 
 class Interrupted(Exception):
@@ -166,6 +188,36 @@ def _stop_on_signals():
             signal.signal(s, h)
 
 
+def check_dashboard_available() -> None:
+    """ClusterError unless Dask's dashboard can start (it needs bokeh)."""
+    import importlib.util
+
+    if importlib.util.find_spec("bokeh") is None:
+        raise ClusterError("--dashboard: needs bokeh; install it with "
+                           "pip install 'drake_admittance[dashboard]'")
+
+
+def scheduler_file_address(path: str) -> str:
+    """The scheduler address a Dask scheduler file records; ClusterError if
+    the file is missing, unreadable or holds no address."""
+    import json
+
+    where = f"--scheduler-file {path}"
+    try:
+        with open(path, "rb") as f:
+            data = f.read(1 << 20)
+    except OSError as e:
+        raise ClusterError(f"{where}: cannot read it: {e.strerror or e}") from None
+    try:
+        address = json.loads(data.decode("utf-8")).get("address")
+    except (UnicodeDecodeError, ValueError, AttributeError):
+        address = None
+    if not isinstance(address, str) or not address:
+        raise ClusterError(f"{where}: holds no scheduler address (a JSON object with "
+                           "\"address\", as dask scheduler --scheduler-file writes)")
+    return address
+
+
 def _kill_worker_process(dask_worker) -> None:
     """Runs on a nanny (``dask_worker`` is the Nanny): SIGKILL to its worker
     process, which the nanny then restarts, however hung the worker is."""
@@ -184,11 +236,16 @@ class Executor:
 
     ``workers``: local worker processes (default: the number of cores);
     ``scheduler``: a scheduler address (``tcp://host:8786``);
-    ``scheduler_file``: a scheduler file. Use as a context manager."""
+    ``scheduler_file``: a scheduler file; ``dashboard``: start the local
+    cluster's dashboard (needs ``bokeh``); ``on_dashboard(url)`` is called
+    once connected where the cluster has a dashboard. Use as a context
+    manager."""
 
     def __init__(self, workers: int | None = None, *, scheduler: str | None = None,
                  scheduler_file: str | None = None, timeout_margin: float = TIMEOUT_MARGIN,
-                 poll_interval: float = 0.2):
+                 poll_interval: float = 0.2, dashboard: bool = False,
+                 connect_timeout: float = CONNECT_TIMEOUT,
+                 on_dashboard: Callable[[str], None] | None = None):
         if scheduler and scheduler_file:
             raise ValueError("scheduler: give a scheduler address or a scheduler file, not both")
         if workers is not None and workers < 1:
@@ -198,6 +255,9 @@ class Executor:
         self.scheduler_file = scheduler_file
         self.timeout_margin = timeout_margin
         self.poll_interval = poll_interval
+        self.dashboard = dashboard
+        self.connect_timeout = connect_timeout
+        self.on_dashboard = on_dashboard
         self.client = None
         self.cluster = None
         self.start_time = float("nan")  # seconds to start the cluster and connect
@@ -214,29 +274,60 @@ class Executor:
 
     def start(self) -> None:
         import dask
-        from distributed import Client, LocalCluster
+        import distributed  # noqa: F401  (its config defaults, before ours are set)
 
         start = time.perf_counter()
-        for name in ("distributed", "tornado", "asyncio"):
+        for name in ("distributed", "tornado", "asyncio", "bokeh"):
             logging.getLogger(name).setLevel(logging.CRITICAL)
+        if self.dashboard:
+            check_dashboard_available()
         self._config = dask.config.set(DASK_CONFIG)
         try:
             if self.scheduler or self.scheduler_file:
-                self.client = Client(self.scheduler, scheduler_file=self.scheduler_file,
-                                     timeout="30s")
+                self._connect()
             else:
-                with warnings.catch_warnings():  # "Port 8787 is already in use"
-                    warnings.simplefilter("ignore", UserWarning)
-                    self.cluster = LocalCluster(
-                        n_workers=self.workers, threads_per_worker=1, processes=True,
-                        dashboard_address=None, env=dict(THREAD_ENV),
-                        silence_logs=logging.CRITICAL,
-                    )
-                self.client = Client(self.cluster)
+                self._start_local()
         except BaseException:
             self.close()
             raise
         self.start_time = time.perf_counter() - start
+        link = self.dashboard_link if self.on_dashboard is not None else None
+        if link:
+            self.on_dashboard(link)
+
+    def _start_local(self) -> None:
+        from distributed import Client, LocalCluster
+
+        with warnings.catch_warnings():  # "Port 8787 is already in use"
+            warnings.simplefilter("ignore", UserWarning)
+            self.cluster = LocalCluster(
+                n_workers=self.workers, threads_per_worker=1, processes=True,
+                dashboard_address=DASHBOARD_ADDRESS if self.dashboard else None,
+                env=dict(THREAD_ENV), silence_logs=logging.CRITICAL,
+            )
+        self.client = Client(self.cluster)
+
+    def _connect(self) -> None:
+        from distributed import Client
+
+        address = self.scheduler or scheduler_file_address(self.scheduler_file)
+        where = f"--scheduler {self.scheduler}" if self.scheduler else \
+            f"--scheduler-file {self.scheduler_file}"
+        try:
+            self.client = Client(address, timeout=f"{self.connect_timeout}s")
+        except (OSError, TimeoutError, ValueError) as e:
+            raise ClusterError(
+                f"{where}: no scheduler answered at {address} within "
+                f"{self.connect_timeout:g} s ({one_line(e) or type(e).__name__})") from None
+
+    @property
+    def dashboard_link(self) -> str | None:
+        """The dashboard's URL, where the cluster has one."""
+        try:
+            services = self.client.scheduler_info().get("services", {})
+        except Exception:
+            return None
+        return self.client.dashboard_link if "dashboard" in services else None
 
     def close(self) -> None:
         with contextlib.suppress(Exception):
@@ -306,9 +397,8 @@ class Executor:
         key = f"{task.key}-{uuid.uuid4().hex[:8]}"
         if task.function is not None:
             return self.client.submit(task.function, *task.args, key=key, pure=False)
-        return self.client.submit(run_task, task.text, task.name, task.out_dir,
-                                  task.wall_time_limit, task.figures, task.overwrite,
-                                  key=key, pure=False)
+        return self.client.submit(run_task, task.text, task.name, task.wall_time_limit,
+                                  task.figures, key=key, pure=False)
 
     @staticmethod
     def _collect(future) -> dict:

@@ -23,7 +23,15 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from drake_admittance.config.scenario_file import dump_scenario
-from drake_admittance.studies.executor import CRASHED, NOT_RUN, Executor, Interrupted, Task
+from drake_admittance.studies.delivery import deliver
+from drake_admittance.studies.executor import (
+    CRASHED,
+    NOT_RUN,
+    Executor,
+    Interrupted,
+    Task,
+    check_dashboard_available,
+)
 from drake_admittance.studies.expand import base_scenario, expand
 from drake_admittance.studies.progress import Progress
 from drake_admittance.studies.spec import RUNS_DIR, SPEC_FILE, TABLE_FILE, Run, SweepSpec, _err
@@ -113,25 +121,12 @@ def prepare(spec: SweepSpec) -> tuple[str, list[Run]]:
     return name, expand(spec, base)
 
 
-def run_sweep(spec: SweepSpec, out_dir: str | Path, *, workers: int | None = None,
-              scheduler: str | None = None, scheduler_file: str | None = None,
-              resume: bool = False, retry_failed: bool = False, overwrite: bool = False,
-              figures: bool = True, progress: Progress | bool | None = None,
-              executor: Executor | None = None) -> SweepOutcome:
-    """Runs the sweep ``spec`` into ``out_dir`` (see the module docstring).
-
-    Bad input raises ScenarioError naming the field before anything runs.
-    ``resume`` keeps the runs whose results directory says ok and, with
-    ``retry_failed``, reruns the failed, timed-out and crashed ones (else
-    keeps their rows); it needs the same spec. ``overwrite`` replaces a
-    previous sweep. Ctrl-C or SIGTERM cancels what did not finish; the table
-    then marks it "not run" and the outcome is ``interrupted``."""
+def _open(out: Path, record: dict, record_text: str, *, resume: bool,
+          overwrite: bool) -> dict[str, dict]:
+    """Checks and prepares the sweep directory ``out``; returns the previous
+    results of a resumed sweep (run id -> result)."""
     import yaml
 
-    out = Path(out_dir)
-    base_name, runs = prepare(spec)
-    record = _spec_record(spec, base_name, runs)
-    record_text = yaml.safe_dump(record, sort_keys=False, default_flow_style=None)
     previous: dict[str, dict] = {}
     if out.exists() and not out.is_dir():
         raise _err(str(out), "--out", "exists and is not a directory")
@@ -157,8 +152,11 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, *, workers: int | None = Non
     (out / RUNS_DIR).mkdir(parents=True, exist_ok=True)
     _remove_stale(out)
     (out / SPEC_FILE).write_text(record_text, encoding="utf-8")
+    return previous
 
-    results: dict[str, dict] = {}
+
+def _todo(runs: list[Run], previous: dict, retry_failed: bool, results: dict) -> list[Run]:
+    """The runs to simulate; the others' previous results go to ``results``."""
     todo = []
     for run in runs:
         before = previous.get(run.id)
@@ -168,40 +166,77 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, *, workers: int | None = Non
             results[run.id] = before
             continue
         todo.append(run)
-    skipped = len(runs) - len(todo)
+    return todo
+
+
+def run_sweep(spec: SweepSpec, out_dir: str | Path, *, workers: int | None = None,
+              scheduler: str | None = None, scheduler_file: str | None = None,
+              resume: bool = False, retry_failed: bool = False, overwrite: bool = False,
+              figures: bool = True, progress: Progress | bool | None = None,
+              executor: Executor | None = None, dashboard: bool = False,
+              on_dashboard=None) -> SweepOutcome:
+    """Runs the sweep ``spec`` into ``out_dir`` (see the module docstring).
+
+    Bad input raises ScenarioError naming the field before anything runs.
+    ``resume`` keeps the runs whose results directory says ok and, with
+    ``retry_failed``, reruns the failed, timed-out and crashed ones (else
+    keeps their rows); it needs the same spec. ``overwrite`` replaces a
+    previous sweep. Each run's files come back through the engine and are
+    published into ``runs/<id>`` as it finishes (``out_dir`` exists on the
+    driver only). ``dashboard``/``on_dashboard``: see :class:`Executor`.
+    Ctrl-C or SIGTERM cancels what did not finish; the table then marks it
+    "not run" and the outcome is ``interrupted``."""
+    import yaml
+
+    out = Path(out_dir)
+    base_name, runs = prepare(spec)
+    record = _spec_record(spec, base_name, runs)
+    record_text = yaml.safe_dump(record, sort_keys=False, default_flow_style=None)
+    own = executor is None
+    if own and (scheduler or scheduler_file):  # a cluster that is not there: before any write
+        executor = Executor(scheduler=scheduler, scheduler_file=scheduler_file,
+                            dashboard=dashboard, on_dashboard=on_dashboard)
+        executor.start()
+    elif own and dashboard:
+        check_dashboard_available()
+    try:
+        previous = _open(out, record, record_text, resume=resume, overwrite=overwrite)
+    except BaseException:
+        if own and executor is not None:
+            executor.close()
+        raise
+    results: dict[str, dict] = {}
+    todo = _todo(runs, previous, retry_failed, results)
     write_table(out, spec, runs, results)
     if isinstance(progress, bool) or progress is None:
         progress = Progress(len(todo)) if progress or progress is None else None
     tasks = [Task(key=run.id, name=base_name, text=dump_scenario(run.scenario, base_name),
-                  out_dir=str(out / RUNS_DIR / run.id), wall_time_limit=spec.wall_time_limit,
-                  figures=spec.run_figures,
-                  overwrite=(out / RUNS_DIR / run.id).exists())
+                  wall_time_limit=spec.wall_time_limit, figures=spec.run_figures)
              for run in todo]
 
     def done(task: Task, result: dict) -> None:
-        results[task.key] = result
+        target = out / RUNS_DIR / task.key
+        results[task.key] = deliver(result, target, overwrite=target.exists())
         write_table(out, spec, runs, results)
         if progress is not None:
-            progress.update(task.key, result)
+            progress.update(task.key, results[task.key])
 
     interrupted = 0
-    if tasks:
-        own = executor is None
-        if own:
-            executor = Executor(workers=min(workers or os.cpu_count() or 1, len(tasks))
-                                if not (scheduler or scheduler_file) else None,
-                                scheduler=scheduler, scheduler_file=scheduler_file)
+    try:
+        if tasks and executor is None:
+            executor = Executor(workers=min(workers or os.cpu_count() or 1, len(tasks)),
+                                dashboard=dashboard, on_dashboard=on_dashboard)
             executor.start()
-        try:
+        if tasks:
             executor.map(tasks, on_done=done)
-        except Interrupted as e:
-            interrupted = int(e.signum)
-        finally:
-            if own:
-                executor.close()
+    except Interrupted as e:
+        interrupted = int(e.signum)
+    finally:
+        if own and executor is not None:
+            executor.close()
     write_table(out, spec, runs, results)
     if figures and not interrupted:
         from drake_admittance.studies.figures import save_sweep_figures
 
         save_sweep_figures(out)
-    return SweepOutcome(out, runs, results, interrupted, skipped)
+    return SweepOutcome(out, runs, results, interrupted, len(runs) - len(todo))
