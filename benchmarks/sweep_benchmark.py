@@ -11,8 +11,10 @@ One 8-run planar sweep (planar_saturation_uncompensated, 8 actuator limits,
 2. ``drake-admittance sweep --workers 1``;
 3. ``drake-admittance sweep --workers 2``.
 
-It prints the speed-up (2) / (3), the engine's overhead per run
-((2) − (1)) / 8 and relative to (1), and the time to start a 1- and a
+Every run's results directory travels back to the driver through Dask
+(the workers write only into their own temporary directories). It prints
+the speed-up (2) / (3), the engine's overhead per run ((2) − (1)) / 8 and
+relative to (1), the bytes moved per run, and the time to start a 1- and a
 2-worker local cluster and connect (``Executor.start``, the workers'
 first import of Drake excluded: it happens with their first task).
 
@@ -66,6 +68,13 @@ def simulation_time(directories) -> float:
                for d in directories)
 
 
+def bytes_moved(directories) -> float:
+    """The mean bytes a run's results package carries through the engine:
+    its files and its manifest."""
+    sizes = [sum(p.stat().st_size for p in d.rglob("*") if p.is_file()) for d in directories]
+    return sum(sizes) / len(sizes)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--final-time", type=float, default=20.0)
@@ -97,7 +106,9 @@ def main() -> None:
                 out = work / f"sweep{workers}_{repeat}"
                 total = timed([exe, "sweep", str(spec), "--workers", str(workers),
                                "--no-figures", "--out", str(out)])
-                ways[f"sweep{workers}"] = (total, simulation_time(sorted((out / "runs").iterdir())))
+                runs = sorted((out / "runs").iterdir())
+                ways[f"sweep{workers}"] = (total, simulation_time(runs))
+                moved = bytes_moved(runs)
             for way, (total, sim) in ways.items():
                 if total < best[way][0]:
                     best[way] = (total, sim)
@@ -119,6 +130,7 @@ def main() -> None:
         print(f"outside the simulations, per run: run {(t_run - sim_run) / n:.2f} s, "
               f"sweep --workers 1 {(t1 - sim1) / n:.2f} s; the simulations: "
               f"{sim_run:.2f} s and {sim1:.2f} s (best of {args.repeats})")
+        print(f"bytes moved through the engine per run: {moved / 1e3:.0f} kB")
         print(f"local cluster start: {starts[1]:.2f} s (1 worker), {starts[2]:.2f} s (2 workers)")
     finally:
         if args.out is None:

@@ -136,6 +136,24 @@ def sleep_task(seconds: float) -> dict:
     return {"status": "ok", "metrics": {}, "error": "", "wall_time": seconds, "warnings": []}
 
 
+def sized_results_task(size: int) -> dict:
+    """A task whose results directory holds one file of ``size`` bytes plus
+    its manifest (for tests of the transport at its size limit)."""
+    from drake_admittance.results.store import write_manifest
+    from drake_admittance.results.transport import TransportError, pack
+
+    with tempfile.TemporaryDirectory(prefix="drake-admittance-task-") as local:
+        (Path(local) / "log.npz").write_bytes(os.urandom(size))
+        write_manifest(Path(local), "run", "ok")
+        try:
+            package = pack(local)
+        except TransportError as e:
+            return {"status": "failed", "metrics": {}, "error": str(e), "wall_time": 0.0,
+                    "warnings": [], "package": None}
+    return {"status": "ok", "metrics": {}, "error": "", "wall_time": 0.0, "warnings": [],
+            "package": package}
+
+
 @dataclass
 class Task:
     """One run: ``key`` is unique within a :meth:`Executor.map` call."""
