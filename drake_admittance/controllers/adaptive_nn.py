@@ -196,6 +196,25 @@ class AdaptiveNNController(ControllerBase):
             g = getattr(config, name)
             gains[name] = (per_joint(g.theta, n), per_joint(g.delta, n))
 
+        self._declare_features(config, position_limits, n)
+        # Rates of the update laws: Θ_D, Θ_C, Θ_G per row i [3, n], and Θ_i δ_i
+        # per weight.
+        self._theta_rows = np.stack([gains[k][0] for k in "DCG"])
+        width = self._declare_layout(n, m)
+        self._forcing_outer = np.empty((3 * n, width))
+        self._decay = np.concatenate([
+            np.repeat(gains[k][0] * gains[k][1], size // n)
+            for k, size in zip("DCG", self._sizes, strict=True)
+        ])
+        if not self._per_period:
+            self.DeclareContinuousState(num_weights)
+        else:
+            self._declare_per_period(sample_period, n, m)
+        self._declare_caches_and_ports()
+
+    def _declare_features(self, config: AdaptiveNNConfig, position_limits, n: int) -> None:
+        """S(q) and S_C(q, q̇): RBF centres spread over the joint ranges (and
+        ±v_max); S_C's box extends S's by the velocities."""
         lower, upper = position_ranges(config.rbf, position_limits, n)
         v_max = np.full(n, config.rbf.v_max)
         self.features_q = RbfFeatures(lower, upper, config.rbf.num_nodes, config.rbf.width_factor)
@@ -207,9 +226,11 @@ class AdaptiveNNController(ControllerBase):
         )
         # S(q) and S_C(q, q̇) together: S_C's box extends S's by the velocities.
         self._features = SharedRbfFeatures([self.features_q, self.features_qv])
-        # Rates of the update laws: Θ_D, Θ_C, Θ_G per row i [3, n], and Θ_i δ_i
-        # per weight.
-        self._theta_rows = np.stack([gains[k][0] for k in "DCG"])
+
+    def _declare_layout(self, n: int, m: int) -> int:
+        """The index maps between the weight state and the row layout Ŵ_row
+        [n, 2nm + m]; returns its width 2nm + m."""
+        num_weights = self._num_weights
         # _row_index[i]: the state indices of row i of Ŵ_row = [Ŵ_D, Ŵ_C, Ŵ_G]
         # [n, 2nm + m] (blocks n × n·m, n × n·m, n × m), i.e. of
         # [ŵ_D[i], ŵ_C[i], ŵ_G[i]] flattened.
@@ -230,37 +251,38 @@ class AdaptiveNNController(ControllerBase):
             (rows + n * width + n * m + np.arange(n * m)).ravel(),
             (rows + 2 * n * width + 2 * n * m + np.arange(m)).ravel(),
         ])
-        self._forcing_outer = np.empty((3 * n, width))
-        self._decay = np.concatenate([
-            np.repeat(gains[k][0] * gains[k][1], size // n)
-            for k, size in zip("DCG", self._sizes, strict=True)
-        ])
-        if not self._per_period:
-            self.DeclareContinuousState(num_weights)
-        else:
-            # Per period the weights are held in the row layout Ŵ_row
-            # [n, 2nm + m], with their rates a = Θδ and the learning rates
-            # Θ per entry in the same layout; the torque is then Ŵ_row r and
-            # the forcing (Θ e_v) ⊗ r, with no gather.
-            self._decay_row = self._decay.take(self._row_index)
-            self._theta_row = np.concatenate([
-                np.repeat(self._theta_rows[b][:, None], width, axis=1)
-                for b, width in enumerate((n * m, n * m, m))], axis=1)
-            # e^{−a δt} and (1 − e^{−a δt})/a for δt = h, and for the last
-            # other δt.
-            self._coefficients_h = self._propagation_coefficients(sample_period)
-            self._coefficients_other = (None, None)
-            # Ŵ_row at the context's time, for the torque, the sample and the norms.
-            self._weights_cache = self.DeclareCacheEntry(
-                description="weights at the context's time",
-                value_producer=ValueProducer(
-                    allocate=lambda: AbstractValue.Make(object()),
-                    calc=lambda context, value: value.set_value(
-                        self._propagated_weights(context)),
-                ),
-                prerequisites_of_calc={self.discrete_state_ticket(self._sample_index),
-                                       self.time_ticket()},
-            )
+        return width
+
+    def _declare_per_period(self, sample_period: float, n: int, m: int) -> None:
+        """The held weights' layout, rates and propagation of per-period
+        updates, and the cache of the weights at the context's time."""
+        # Per period the weights are held in the row layout Ŵ_row
+        # [n, 2nm + m], with their rates a = Θδ and the learning rates
+        # Θ per entry in the same layout; the torque is then Ŵ_row r and
+        # the forcing (Θ e_v) ⊗ r, with no gather.
+        self._decay_row = self._decay.take(self._row_index)
+        self._theta_row = np.concatenate([
+            np.repeat(self._theta_rows[b][:, None], width, axis=1)
+            for b, width in enumerate((n * m, n * m, m))], axis=1)
+        # e^{−a δt} and (1 − e^{−a δt})/a for δt = h, and for the last
+        # other δt.
+        self._coefficients_h = self._propagation_coefficients(sample_period)
+        self._coefficients_other = (None, None)
+        # Ŵ_row at the context's time, for the torque, the sample and the norms.
+        self._weights_cache = self.DeclareCacheEntry(
+            description="weights at the context's time",
+            value_producer=ValueProducer(
+                allocate=lambda: AbstractValue.Make(object()),
+                calc=lambda context, value: value.set_value(
+                    self._propagated_weights(context)),
+            ),
+            prerequisites_of_calc={self.discrete_state_ticket(self._sample_index),
+                                   self.time_ticket()},
+        )
+
+    def _declare_caches_and_ports(self) -> None:
+        """The law's outputs, the cache of its signal terms and the weights'
+        norms port."""
         self._declare_outputs(
             self._tickets(self._q_r, self._v_r, self._a_r, self._x, self._tau_ext_hat, self._xi)
             | {self.xc_ticket()}
