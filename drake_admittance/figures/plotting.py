@@ -32,6 +32,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from drake_admittance.config.scenario import FIGURE_KINDS, Scenario
+from drake_admittance.figures.safe_save import save_figure
 from drake_admittance.results.directory import Results
 from drake_admittance.results.metrics import wall_frame
 from drake_admittance.systems.momentum_observer import MomentumObserverConfig
@@ -347,6 +348,6 @@ def save_figures(results: Results | Sequence[Results], directory: str | Path,
             continue
         fig = FIGURES[kind](items, joints)
         path = Path(directory) / f"{kind}.png"
-        fig.savefig(path, dpi=dpi)
+        save_figure(fig, path, dpi=dpi)
         paths.append(path)
     return paths

@@ -3,6 +3,7 @@ simulating."""
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -33,9 +34,13 @@ def remake_figures(directory: str | Path, kinds: Sequence[str] | None = None) ->
     from drake_admittance.figures.plotting import save_figures
     from drake_admittance.results.store import MANIFEST_FILE
 
-    d = Path(directory)
+    d = Path(os.path.realpath(directory))  # the directory named, where a link points
     if is_comparison_dir(d):
         summary, _ = load_comparison(d)
+        for name in summary["scenarios"]:
+            if (d / name).is_symlink():
+                raise OutputDirError(f"{d / name}: a member of the comparison is a symlink; "
+                                     "refusing to write figures through it")
         paths = []
         for name in summary["scenarios"]:
             paths += remake_figures(d / name, kinds)

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from drake_admittance.figures.safe_save import save_figure
 from drake_admittance.studies.spec import ROW_STATUSES, SPEC_FILE, parse_spec
 from drake_admittance.studies.table import SweepTable, load_sweep
 
@@ -67,7 +68,7 @@ def save_sweep_figures(directory: str | Path) -> list[Path]:
     ax.set_title(f"{len(table)} runs")
     fig.tight_layout()
     paths.append(d / "status_counts.png")
-    fig.savefig(paths[-1], dpi=100)
+    save_figure(fig, paths[-1], dpi=100)
     plt.close(fig)
     if not len(ok):
         return paths
@@ -124,7 +125,7 @@ def _against_parameters(d, spec, ok, col, y, params, plt) -> Path:
     fig.suptitle(f"{col} ({len(ok)} ok runs)", fontsize=10)
     fig.tight_layout()
     path = d / f"metric_{_safe(col)}.png"
-    fig.savefig(path, dpi=100)
+    save_figure(fig, path, dpi=100)
     plt.close(fig)
     return path
 
@@ -150,7 +151,7 @@ def _distribution(d: Path, ok: SweepTable, metric: str, cols: list[str], plt) ->
                  fontsize=9)
     fig.tight_layout()
     path = d / f"distribution_{_safe(metric)}.png"
-    fig.savefig(path, dpi=100)
+    save_figure(fig, path, dpi=100)
     plt.close(fig)
     return path
 
@@ -222,6 +223,6 @@ def _heatmaps(d: Path, spec, ok: SweepTable, plt) -> list[Path]:
         fig.suptitle(col + (" (relative)" if base is not None else ""), fontsize=10)
         fig.tight_layout()
         paths.append(d / f"heatmap_{_safe(col)}.png")
-        fig.savefig(paths[-1], dpi=100)
+        save_figure(fig, paths[-1], dpi=100)
         plt.close(fig)
     return paths

@@ -11,18 +11,31 @@ The output directory::
                     crashed, not run), parameter values, metric columns,
                     wall_time, error; rewritten atomically after every run
     *.png           summary figures
+    manifest.json   what the sweep wrote and the runs it published
+    .sweep.lock     held by the driver while it runs
+
+The directory follows the rules of :mod:`.sweep_dir`: ``--overwrite``
+replaces only what a previous sweep wrote, refusing any foreign file;
+``--resume`` takes each run's state from its directory (a run counts as done
+only when its directory verifies against its manifest and holds the
+expanded run's scenario), and the table is rebuilt from the directories;
+one driver at a time.
 """
 
 from __future__ import annotations
 
 import copy
-import json
 import os
-import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
 from drake_admittance.config.scenario_file import dump_scenario
+from drake_admittance.results.store import (
+    MANIFEST_FILE,
+    check_target,
+    read_manifest,
+    resolve_target,
+)
 from drake_admittance.studies.delivery import deliver
 from drake_admittance.studies.executor import (
     CRASHED,
@@ -35,7 +48,20 @@ from drake_admittance.studies.executor import (
 from drake_admittance.studies.expand import base_scenario, expand
 from drake_admittance.studies.progress import Progress
 from drake_admittance.studies.spec import RUNS_DIR, SPEC_FILE, TABLE_FILE, Run, SweepSpec, _err
-from drake_admittance.studies.table import is_sweep_dir, load_sweep, write_table
+from drake_admittance.studies.sweep_dir import (
+    LOCK_FILE,
+    clean_temporaries,
+    foreign_entries,
+    holding_lock,
+    keep_aside,
+    name_some,
+    read_sweep_manifest,
+    remove_previous,
+    run_state,
+    write_sweep_manifest,
+    write_text_atomic,
+)
+from drake_admittance.studies.table import load_sweep, write_table
 
 # ------------------------------------------------------------------ driver
 
@@ -69,90 +95,10 @@ def _spec_record(spec: SweepSpec, base_name: str, runs: list[Run]) -> dict:
     }
 
 
-def _previous_statuses(directory: Path) -> dict[str, dict]:
-    """Status and result of each run of a previous sweep in ``directory``: a
-    run directory's metrics.json where there is one, else the table's row."""
-    out: dict[str, dict] = {}
-    if (directory / TABLE_FILE).is_file():
-        for row in load_sweep(directory).rows:
-            out[row["id"]] = {"status": row["status"], "error": row.get("error", ""),
-                              "wall_time": _float(row.get("wall_time"))}
-    runs = directory / RUNS_DIR
-    if runs.is_dir():
-        for d in runs.iterdir():
-            metrics_file = d / "metrics.json"
-            if d.name.startswith(".") or not metrics_file.is_file():
-                continue
-            try:
-                metrics = json.loads(metrics_file.read_text())
-            except (OSError, json.JSONDecodeError):
-                continue
-            wall = (metrics.get("run") or {}).get("total_wall_time") or \
-                (metrics.get("run") or {}).get("wall_time")
-            out[d.name] = {"status": metrics.get("status", "failed"), "metrics": metrics,
-                           "error": metrics.get("error", ""),
-                           "wall_time": wall if wall is not None else float("nan")}
-    return out
-
-
-def _float(text) -> float:
-    try:
-        return float(text)
-    except (TypeError, ValueError):
-        return float("nan")
-
-
-def _remove_stale(directory: Path) -> int:
-    runs = directory / RUNS_DIR
-    count = 0
-    if runs.is_dir():
-        for d in runs.iterdir():
-            if d.name.startswith(".") and (d.name.endswith(".tmp") or d.name.endswith(".old")):
-                shutil.rmtree(d, ignore_errors=True)
-                count += 1
-    for f in directory.glob(".results.*.csv.tmp"):
-        f.unlink(missing_ok=True)
-    return count
-
-
 def prepare(spec: SweepSpec) -> tuple[str, list[Run]]:
     """The base scenario's name and the expanded, validated runs."""
     name, base = base_scenario(spec)
     return name, expand(spec, base)
-
-
-def _open(out: Path, record: dict, record_text: str, *, resume: bool,
-          overwrite: bool) -> dict[str, dict]:
-    """Checks and prepares the sweep directory ``out``; returns the previous
-    results of a resumed sweep (run id -> result)."""
-    import yaml
-
-    previous: dict[str, dict] = {}
-    if out.exists() and not out.is_dir():
-        raise _err(str(out), "--out", "exists and is not a directory")
-    if out.is_dir() and any(out.iterdir()):
-        if not is_sweep_dir(out):
-            raise _err(str(out), "--out", "is a non-empty directory that does not hold a "
-                       "sweep; refusing to use it")
-        if resume:
-            old = yaml.safe_load((out / SPEC_FILE).read_text(encoding="utf-8")) or {}
-            if old.get("runs") != record["runs"]:
-                raise _err(str(out / SPEC_FILE), "runs", "the spec's runs differ from this "
-                           "sweep's; resume needs the same spec (or use --overwrite)")
-            previous = _previous_statuses(out)
-        elif overwrite:
-            shutil.rmtree(out / RUNS_DIR, ignore_errors=True)
-            for f in (SPEC_FILE, TABLE_FILE):
-                (out / f).unlink(missing_ok=True)
-            for f in out.glob("*.png"):
-                f.unlink()
-        else:
-            raise _err(str(out), "--out", "holds a previous sweep; pass --resume to continue "
-                       "it or --overwrite to replace it")
-    (out / RUNS_DIR).mkdir(parents=True, exist_ok=True)
-    _remove_stale(out)
-    (out / SPEC_FILE).write_text(record_text, encoding="utf-8")
-    return previous
 
 
 def _todo(runs: list[Run], previous: dict, retry_failed: bool, results: dict) -> list[Run]:
@@ -169,6 +115,117 @@ def _todo(runs: list[Run], previous: dict, retry_failed: bool, results: dict) ->
     return todo
 
 
+def _table_rows(out: Path) -> dict[str, dict]:
+    """The previous table's rows (run id -> status, error), or none where it
+    cannot be read: the table never makes a run done, it only keeps the
+    status of runs that left no directory (failed before simulating,
+    crashed, timed out)."""
+    try:
+        return {row["id"]: {"status": row["status"], "metrics": {},
+                            "error": row.get("error", "") or "",
+                            "wall_time": float("nan")}
+                for row in load_sweep(out).rows}
+    except Exception:  # a damaged table is rebuilt from the directories
+        return {}
+
+
+def _previous(out: Path, runs: list[Run], texts: dict[str, str]) -> dict[str, dict]:
+    """Each run's previous result from its directory; a directory that does
+    not verify is kept aside (its run is done again)."""
+    rows = _table_rows(out)
+    previous = {}
+    for run in runs:
+        run_dir = out / RUNS_DIR / run.id
+        state = run_state(run_dir, texts[run.id])
+        if state is not None:
+            previous[run.id] = state
+            continue
+        if os.path.lexists(run_dir):
+            keep_aside(run_dir)
+        row = rows.get(run.id)
+        if row and row["status"] in ("failed", "timeout", CRASHED):
+            previous[run.id] = row
+    return previous
+
+
+def _check_resumable(out: Path, record: dict) -> None:
+    import yaml
+
+    try:
+        old = yaml.safe_load((out / SPEC_FILE).read_text(encoding="utf-8")) or {}
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
+        raise _err(str(out / SPEC_FILE), "", f"unreadable: {type(e).__name__}") from None
+    if not isinstance(old, dict) or old.get("runs") != record["runs"]:
+        raise _err(str(out / SPEC_FILE), "runs", "the spec's runs differ from this "
+                   "sweep's; resume needs the same spec (or use --overwrite)")
+    if not (out / RUNS_DIR).is_dir() or (out / RUNS_DIR).is_symlink():
+        raise _err(str(out / RUNS_DIR), "--resume", "is not a directory of this sweep")
+
+
+def _open(out: Path, record: dict, *, resume: bool, overwrite: bool) -> None:
+    """Checks the sweep directory ``out`` (its lock held) and makes it ready:
+    a previous sweep's files are replaced only with ``overwrite`` and only
+    when nothing foreign is there; ``resume`` needs the same runs."""
+    manifest = read_sweep_manifest(out)
+    entries = [e for e in os.listdir(out) if e != LOCK_FILE]
+    if entries and manifest is None:
+        raise _err(str(out), "--out", "is a non-empty directory that does not hold a sweep "
+                   f"(no {MANIFEST_FILE}; holds {name_some(sorted(entries))}); refusing to "
+                   "use it")
+    if entries and resume:
+        _check_resumable(out, record)
+    elif entries and overwrite:
+        foreign = foreign_entries(out, manifest)
+        if foreign:
+            raise _err(str(out), "--out", f"holds files that are not the previous sweep's "
+                       f"({name_some(foreign)}); refusing to replace it")
+        remove_previous(out, manifest)
+    elif entries:
+        raise _err(str(out), "--out", "holds a previous sweep; pass --resume to continue "
+                   "it or --overwrite to replace it")
+
+
+def _prepare_directory(out_dir) -> Path:
+    """Resolves and probes ``--out`` before anything is written."""
+    out = resolve_target(out_dir)
+    if os.path.lexists(out) and not out.is_dir():
+        raise _err(str(out), "--out", "exists and is not a directory")
+    if not os.path.lexists(out):
+        check_target(out)  # can it be written at all (a probe)
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+class _Published:
+    """The sweep's own record of what it wrote, kept in its manifest."""
+
+    def __init__(self, out: Path, runs: list[Run], previous: dict):
+        self.out = out
+        self.files = {SPEC_FILE, TABLE_FILE}
+        self.runs = {r.id for r in runs
+                     if r.id in previous and (out / RUNS_DIR / r.id).is_dir()}
+
+    def add_run(self, run_id: str) -> None:
+        run_dir = self.out / RUNS_DIR / run_id
+        if read_manifest(run_dir) is not None and not run_dir.is_symlink():
+            self.runs.add(run_id)
+
+    def write(self) -> None:
+        write_sweep_manifest(self.out, sorted(self.files), sorted(self.runs))
+
+
+def _recover(out: Path, todo: list[Run], texts: dict, results: dict,
+             published: _Published) -> None:
+    """Runs published but not yet recorded when the sweep stopped: their
+    directories verify, so they are done."""
+    for run in todo:
+        if run.id not in results:
+            state = run_state(out / RUNS_DIR / run.id, texts[run.id])
+            if state is not None:
+                results[run.id] = state
+                published.add_run(run.id)
+
+
 def run_sweep(spec: SweepSpec, out_dir: str | Path, *, workers: int | None = None,
               scheduler: str | None = None, scheduler_file: str | None = None,
               resume: bool = False, retry_failed: bool = False, overwrite: bool = False,
@@ -177,21 +234,20 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, *, workers: int | None = Non
               on_dashboard=None) -> SweepOutcome:
     """Runs the sweep ``spec`` into ``out_dir`` (see the module docstring).
 
-    Bad input raises ScenarioError naming the field before anything runs.
-    ``resume`` keeps the runs whose results directory says ok and, with
-    ``retry_failed``, reruns the failed, timed-out and crashed ones (else
-    keeps their rows); it needs the same spec. ``overwrite`` replaces a
-    previous sweep. Each run's files come back through the engine and are
-    published into ``runs/<id>`` as it finishes (``out_dir`` exists on the
-    driver only). ``dashboard``/``on_dashboard``: see :class:`Executor`.
-    Ctrl-C or SIGTERM cancels what did not finish; the table then marks it
-    "not run" and the outcome is ``interrupted``."""
-    import yaml
+    Bad input raises ScenarioError (or OutputDirError) naming the field or
+    file before anything runs. ``resume`` keeps the runs whose directory
+    verifies and, with ``retry_failed``, reruns the failed, timed-out and
+    crashed ones (else keeps their rows); it needs the same spec.
+    ``overwrite`` replaces a previous sweep's own files. Each run's files
+    come back through the engine and are published into ``runs/<id>`` as it
+    finishes (``out_dir`` exists on the driver only). ``dashboard`` /
+    ``on_dashboard``: see :class:`Executor`. Ctrl-C or SIGTERM cancels what
+    did not finish; the table then marks it "not run" and the outcome is
+    ``interrupted``."""
 
-    out = Path(out_dir)
     base_name, runs = prepare(spec)
     record = _spec_record(spec, base_name, runs)
-    record_text = yaml.safe_dump(record, sort_keys=False, default_flow_style=None)
+    texts = {run.id: dump_scenario(run.scenario, base_name) for run in runs}
     own = executor is None
     if own and (scheduler or scheduler_file):  # a cluster that is not there: before any write
         executor = Executor(scheduler=scheduler, scheduler_file=scheduler_file,
@@ -200,43 +256,66 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, *, workers: int | None = Non
     elif own and dashboard:
         check_dashboard_available()
     try:
-        previous = _open(out, record, record_text, resume=resume, overwrite=overwrite)
-    except BaseException:
+        out = _prepare_directory(out_dir)
+        with holding_lock(out):
+            return _run_locked(spec, out, runs, texts, record, base_name, executor,
+                               resume=resume, retry_failed=retry_failed, overwrite=overwrite,
+                               figures=figures, progress=progress, workers=workers,
+                               dashboard=dashboard, on_dashboard=on_dashboard)
+    finally:
         if own and executor is not None:
             executor.close()
-        raise
+
+
+def _run_locked(spec, out, runs, texts, record, base_name, executor, *, resume, retry_failed,
+                overwrite, figures, progress, workers, dashboard, on_dashboard):
+    import yaml
+
+    _open(out, record, resume=resume, overwrite=overwrite)
+    clean_temporaries(out, [r.id for r in runs])
+    previous = _previous(out, runs, texts) if resume else {}
+    (out / RUNS_DIR).mkdir(exist_ok=True)
+    write_text_atomic(out, SPEC_FILE,
+                      yaml.safe_dump(record, sort_keys=False, default_flow_style=None))
+    published = _Published(out, runs, previous)
     results: dict[str, dict] = {}
     todo = _todo(runs, previous, retry_failed, results)
     write_table(out, spec, runs, results)
+    published.write()
     if isinstance(progress, bool) or progress is None:
         progress = Progress(len(todo)) if progress or progress is None else None
-    tasks = [Task(key=run.id, name=base_name, text=dump_scenario(run.scenario, base_name),
+    tasks = [Task(key=run.id, name=base_name, text=texts[run.id],
                   wall_time_limit=spec.wall_time_limit, figures=spec.run_figures)
              for run in todo]
 
     def done(task: Task, result: dict) -> None:
         target = out / RUNS_DIR / task.key
         results[task.key] = deliver(result, target, overwrite=target.exists())
+        published.add_run(task.key)
         write_table(out, spec, runs, results)
+        published.write()
         if progress is not None:
             progress.update(task.key, results[task.key])
 
     interrupted = 0
+    local = None
     try:
         if tasks and executor is None:
-            executor = Executor(workers=min(workers or os.cpu_count() or 1, len(tasks)),
-                                dashboard=dashboard, on_dashboard=on_dashboard)
-            executor.start()
+            executor = local = Executor(workers=min(workers or os.cpu_count() or 1, len(tasks)),
+                                        dashboard=dashboard, on_dashboard=on_dashboard)
+            local.start()
         if tasks:
             executor.map(tasks, on_done=done)
     except Interrupted as e:
         interrupted = int(e.signum)
     finally:
-        if own and executor is not None:
-            executor.close()
+        if local is not None:
+            local.close()
+    _recover(out, todo, texts, results, published)
     write_table(out, spec, runs, results)
     if figures and not interrupted:
         from drake_admittance.studies.figures import save_sweep_figures
 
-        save_sweep_figures(out)
+        published.files |= {p.name for p in save_sweep_figures(out)}
+    published.write()
     return SweepOutcome(out, runs, results, interrupted, len(runs) - len(todo))

@@ -8,9 +8,7 @@ import csv
 import io
 import json
 import math
-import os
 import re
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +24,7 @@ from drake_admittance.studies.spec import (
     Run,
     SweepSpec,
 )
+from drake_admittance.studies.sweep_dir import write_text_atomic
 
 # ------------------------------------------------------------------- table
 
@@ -85,12 +84,7 @@ def write_table(directory: Path, spec: SweepSpec, runs: list[Run],
         row += [_cell(metric_value(metrics, c)) for c in columns]
         row += [_cell(r.get("wall_time")), r.get("error", "")]
         writer.writerow(row)
-    target = directory / TABLE_FILE
-    fd, tmp = tempfile.mkstemp(prefix=".results.", suffix=".csv.tmp", dir=directory)
-    with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
-        f.write(buffer.getvalue())
-    os.replace(tmp, target)
-    return target
+    return write_text_atomic(Path(directory), TABLE_FILE, buffer.getvalue())
 
 
 class SweepTable:
