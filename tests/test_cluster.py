@@ -247,3 +247,30 @@ def test_dashboard_without_bokeh_is_one_line_naming_the_extra(tmp_path, monkeypa
     assert code == 2
     assert "pip install 'drake_admittance[dashboard]'" in one_line(err)
     assert not (tmp_path / "out").exists()
+
+
+def test_dashboard_prints_its_url_and_serves_the_page(tmp_path):
+    """With bokeh (the dashboard extra) the local cluster's dashboard runs on
+    this machine; its URL is printed and the page is Dask's status page. (A
+    headless browser shows only the page's frame: bokeh's plots need the
+    live websocket that Chromium's virtual time does not drive.)"""
+    import re
+    import urllib.request
+
+    pytest.importorskip("bokeh")
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(PLANAR % 0.1 + "parameters: {saturation.tau_max: {values: [1.0]}}\n")
+    seen = {}
+
+    def fetch(url):
+        with urllib.request.urlopen(url, timeout=30) as page:
+            seen[url] = page.read().decode("utf-8", "replace")
+
+    from drake_admittance.studies.spec import parse_spec
+    from drake_admittance.studies.sweep import run_sweep
+
+    run_sweep(parse_spec(spec.read_text()), tmp_path / "out", dashboard=True,
+              on_dashboard=fetch, figures=False, progress=False)
+    (url, page), = seen.items()
+    assert re.fullmatch(r"http://127\.0\.0\.1:\d+/status", url), url
+    assert "Dask Diagnostic UI" in page and "Task Stream" in page

@@ -3,46 +3,14 @@ results directory beside it."""
 
 from __future__ import annotations
 
-import contextlib
 import json
-import os
-import signal
-import sys
-import time
-import warnings as warnings_module
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
-from drake_admittance.diagram.build import DiagramHandles, build_diagram
-from drake_admittance.diagram.simulate import SimulationFailure, SimulationLog, simulate
-from drake_admittance.runs.derived import end_effector_positions, postprocess
-from drake_admittance.common.interrupt import stop_requests
-from drake_admittance.results.metrics import compute_metrics, run_statistics, wall_frame
 from drake_admittance.results.directory import (
-    LOG_FILE,
     Results,
     ResultsError,
-    check_signals,
     load_results,
-    write_log,
-    write_metrics,
-    write_scenario,
 )
-from drake_admittance.config.scenario import Comparison, Scenario, validate_joints
-from drake_admittance.config.scenario_file import dump_scenario
-from drake_admittance.runs.stability import sampled_loop_warnings, stability_warnings
-from drake_admittance.results.store import (
-    OutputDirError,
-    PendingDir,
-    PublishConflict,
-    ResultsWriteError,
-    check_target,
-    record_files,
-)
-from drake_admittance.plant.robot_plant import robot_spec
 
 COMPARISON_FILE = "comparison.json"
 
