@@ -197,7 +197,8 @@ def test_rejects_bad_plant_config():
         PlantConfig(obstacle=ObstacleConfig(size=[0.1, -0.1, 0.1])).validate()
     with pytest.raises(ValueError, match=r"^plant\.contact\.point_stiffness: must be > 0"):
         PlantConfig(contact=ContactConfig(point_stiffness=0.0)).validate()
-    with pytest.raises(ValueError, match=r"^plant\.robot: must be one of baxter, planar"):
+    with pytest.raises(ValueError,
+                       match=r"^plant\.robot: must be one of baxter, iiwa14, panda, planar"):
         PlantConfig(robot="ur5").validate()
 
 

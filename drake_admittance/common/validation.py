@@ -109,6 +109,9 @@ def _check_value(value, annotation, path: str, inf_ok: bool, allowed) -> None:
         if type(None) in typing.get_args(annotation):
             return
         raise ValueError(f"{path}: null is not allowed here")
+    if isinstance(value, (str, Path)) and len(kinds) > 1 and str in kinds:
+        # A union of a name and configs (plant.robot): the name alternative.
+        kinds = (str,)
     kind = kinds[0] if len(kinds) == 1 else None
     if kind is bool:
         if not isinstance(value, (bool, np.bool_)):

@@ -3,6 +3,7 @@ field's finiteness, choices and kind, then the diagram-level relations, then
 each subsystem config's own ``check``."""
 
 from drake_admittance.common.validation import check_fields, check_tree, per_joint
+from drake_admittance.plant.robot_model import check_effort_limits
 from drake_admittance.plant.robot_plant import robot_spec
 
 
@@ -11,7 +12,8 @@ def validate_diagram_config(config) -> None:
     ``config`` (a DiagramConfig, or a Scenario, whose own ``check`` adds the
     run settings)."""
     check_fields(config)
-    n = robot_spec(config.plant.robot).num_joints
+    spec = robot_spec(config.plant.robot, "plant")
+    n = spec.num_joints
     if config.nominal_plant is not None and config.nominal_plant.robot != config.plant.robot:
         raise ValueError(
             f"nominal_plant.robot: must match plant.robot ('{config.plant.robot}'), "
@@ -31,6 +33,7 @@ def validate_diagram_config(config) -> None:
             "observer.coriolis_transpose: sample_difference needs the sampled observer "
             f"(control_period > 0), got control_period = {config.control_period:g}")
     check_tree(config, n)
+    check_effort_limits(spec, *config.saturation.limits(n))
 
 
 def _check_weight_update(config) -> None:

@@ -68,7 +68,7 @@ from drake_admittance.experiment.results import (
     load_results,
 )
 from drake_admittance.experiment.store import record_files
-from drake_admittance.plant.robot_plant import add_robot_plant, robot_spec
+from drake_admittance.plant.robot_plant import add_robot_plant, robot_name, robot_spec
 
 ANIMATION_FILE = "animation.html"
 FRAMES_PER_SECOND = 30
@@ -86,7 +86,8 @@ _SHAFT_RADIUS, _HEAD_LENGTH, _HEAD_RADIUS = 0.007, 0.04, 0.018
 # Ghost geometry is drawn this much larger than the robot's.
 _GHOST_INFLATION = {"reference": 1.02, "desired": 1.04}
 # Camera direction (from the scene's centre towards the camera), per robot.
-_VIEW = {"baxter": (0.9, 0.9, 1.0), "planar": (0.35, -0.55, 1.0)}
+_VIEW = {"baxter": (0.9, 0.9, 1.0), "planar": (0.35, -0.55, 1.0), "iiwa14": (1.0, -0.8, 0.6),
+         "panda": (1.0, -0.8, 0.6)}
 
 
 @dataclass
@@ -304,7 +305,7 @@ def replay_frames(results: Results, fps: float = FRAMES_PER_SECOND) -> ReplayFra
         x_d = results.x_d[:n_rows][index]
         x_d = x_d[np.isfinite(x_d).all(axis=1)]
     return ReplayFrames(
-        name=results.name, robot=results.scenario.plant.robot, status=results.status,
+        name=results.name, robot=robot_name(results.scenario.plant.robot), status=results.status,
         reference=reference, t=t[index], frame_numbers=numbers, log_index=index,
         visuals=visuals, body_poses={b: poses[b] for b in moving}, ghost_poses=ghost,
         desired_poses=desired,

@@ -34,6 +34,7 @@ from matplotlib.figure import Figure
 from drake_admittance.experiment.metrics import wall_frame
 from drake_admittance.experiment.results import Results
 from drake_admittance.experiment.scenario import FIGURE_KINDS, Scenario
+from drake_admittance.plant.robot_plant import robot_name
 from drake_admittance.systems.momentum_observer import MomentumObserverConfig
 
 _COLORS = ("tab:blue", "tab:red", "tab:green", "tab:purple", "tab:orange", "tab:brown")
@@ -313,7 +314,7 @@ assert tuple(FIGURES) == FIGURE_KINDS
 def default_figures(scenarios: Sequence[Scenario]) -> list[str]:
     """The figures worth drawing for these scenarios when none are listed."""
     kinds = ["joint_tracking", "tracking_error", "control_input"]
-    if any(s.plant.robot == "baxter" for s in scenarios):
+    if any(robot_name(s.plant.robot) != "planar" for s in scenarios):
         kinds.append("ee_tracking")
     if any(s.admittance is not None for s in scenarios):
         kinds.append("reference")

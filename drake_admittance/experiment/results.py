@@ -91,6 +91,10 @@ class Results:
 
     @property
     def joint_names(self) -> tuple[str, ...]:
+        names = self.metrics.get("joint_names") if isinstance(self.metrics, dict) else None
+        if names:
+            # As the run recorded them: a user's model file need not be here.
+            return tuple(str(n) for n in names)
         return robot_spec(self.scenario.plant.robot).joint_names
 
     @property

@@ -54,7 +54,7 @@ from drake_admittance.experiment.store import (
     check_target,
     record_files,
 )
-from drake_admittance.plant.robot_plant import robot_spec
+from drake_admittance.plant.robot_plant import robot_name, robot_spec
 
 __all__ = [
     "COMPARISON_FILE", "STATUSES", "CompareOutcome", "OutputDirError", "PublishConflict",
@@ -132,7 +132,7 @@ def _metrics(scenario: Scenario, name: str, signals, log: SimulationLog,
              total_wall: float) -> dict:
     n = scenario.num_joints
     tau_min, tau_max = scenario.saturation.limits(n)
-    metrics = {"status": "ok", "scenario_name": name, "robot": scenario.plant.robot}
+    metrics = {"status": "ok", "scenario_name": name, "robot": robot_name(scenario.plant.robot)}
     metrics["joint_names"] = list(robot_spec(scenario.plant.robot).joint_names)
     metrics["transient"] = scenario.transient
     metrics.update(compute_metrics(

@@ -40,6 +40,7 @@ the written file is itself a scenario file that reproduces the run.
 
 import copy
 import dataclasses
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -52,6 +53,7 @@ from drake_admittance.common.validation import check_fields, choices, register_c
 from drake_admittance.diagram.build import DiagramConfig
 from drake_admittance.diagram.simulate import default_simulator_config
 from drake_admittance.experiment.yaml_schema import SchemaError, check_yaml
+from drake_admittance.plant.robot_model import resolve_description
 from drake_admittance.plant.robot_plant import robot_spec
 
 # The figures a scenario can ask for (see plotting.FIGURES for what each is).
@@ -220,6 +222,16 @@ def expand_preset(scenario: Scenario) -> Scenario:
     return scenario
 
 
+def resolve_robot_paths(scenario: DiagramConfig, base_dir: str | Path | None) -> None:
+    """Makes the relative model file and package folders of
+    ``plant.robot`` and ``nominal_plant.robot`` (a RobotDescription)
+    absolute against ``base_dir`` (None: the current directory), in place:
+    a scenario file's paths are relative to the file."""
+    for plant in (scenario.plant, scenario.nominal_plant):
+        if plant is not None and not isinstance(plant.robot, str):
+            plant.robot = resolve_description(plant.robot, base_dir)
+
+
 def validate_joints(joints: list[int], n: int, where: str) -> None:
     for i, j in enumerate(joints):
         if not 0 <= j < n:
@@ -342,6 +354,7 @@ class ScenarioFile:
             check_yaml(self._raw[name], Scenario, name)
             scenario = yaml_load_typed(schema=Scenario, data=self.text, child_name=name)
             expand_preset(scenario)
+            resolve_robot_paths(scenario, self.path.parent)
         except (SchemaError, ValueError, RuntimeError) as e:
             raise scenario_error(self.source, name, e) from None
         if not (override and override.strip()):
@@ -596,10 +609,18 @@ def _merge(scenario: Scenario, text: str, source: str) -> tuple[Scenario, dict]:
         check_yaml(raw, Scenario, "", current=scenario)
         merged = yaml_load_typed(schema=Scenario, data=text, defaults=scenario)
         expand_preset(merged)
+        resolve_robot_paths(merged, None)
     except (SchemaError, ValueError, RuntimeError) as e:
         field_name, what = _field_and_what(e)
         raise ScenarioError(source, field_name, what) from None
     return merged, raw
+
+
+def _dump(scenario: Scenario, name: str) -> str:
+    text = yaml_dump_typed(scenario, schema=Scenario, child_name=name)
+    # A shipped robot's name is the str alternative of plant.robot's union,
+    # which Drake writes with an explicit tag; a plain name loads the same.
+    return re.sub(r"^(\s*robot: )!!str '([A-Za-z0-9_]+)'$", r"\1\2", text, flags=re.M)
 
 
 def dump_scenario(scenario: Scenario, name: str) -> str:
@@ -607,9 +628,9 @@ def dump_scenario(scenario: Scenario, name: str) -> str:
 
     Raises RuntimeError if reloading the text would not give the same
     scenario (it would then not reproduce the run)."""
-    text = yaml_dump_typed(scenario, schema=Scenario, child_name=name)
+    text = _dump(scenario, name)
     reloaded = yaml_load_typed(schema=Scenario, data=text, child_name=name)
-    again = yaml_dump_typed(reloaded, schema=Scenario, child_name=name)
+    again = _dump(reloaded, name)
     if again != text:
         raise RuntimeError(f"scenario '{name}' does not round-trip through YAML")
     return text

@@ -162,6 +162,18 @@ def _check_union(raw, args, path: str, current) -> None:
     if len(alternatives) == 1:
         check_yaml(raw, alternatives[0], path, current)
         return
+    primitives = [a for a in alternatives if a in _PRIMITIVES]
+    if primitives and not isinstance(raw, dict):
+        # A union of a scalar and configs (plant.robot: a name or a mapping).
+        _check_primitive(raw, primitives[0], path)
+        return
+    alternatives = [a for a in alternatives if a not in _PRIMITIVES]
+    if len(alternatives) == 1 and primitives:
+        if isinstance(raw, dict) and "_tag" in raw:
+            raise SchemaError(path, f"unexpected tag {raw['_tag']}; write a plain mapping")
+        old = current if type(current) is alternatives[0] else None
+        check_yaml(raw, alternatives[0], path, old)
+        return
     names = [tag_name(a) for a in alternatives]
     if not isinstance(raw, dict):
         raise SchemaError(

@@ -1,13 +1,18 @@
 """The simulated robot: a MultibodyPlant (continuous-time by default) with a
 contact obstacle.
 
-Two robots are shipped:
+The robot is any fixed-base arm from a URDF or SDF file
+(``PlantConfig.robot``, a :class:`RobotDescription`; see ``robot_model``).
+Four are shipped as descriptions of files in ``models/``, read by the same
+code:
 
 - ``baxter``: Baxter's left arm (joints s0, s1, e0, e1, w0, w1, w2), torso
   welded to the world, hand and gripper lumped into one end body
   (``models/baxter_left_arm.urdf``).
 - ``planar``: a two-link revolute arm in a horizontal plane, for the paper's
   simulation studies of section IV-D (``models/planar_two_link.urdf``).
+- ``iiwa14``: the KUKA LBR iiwa 14 (``models/iiwa14.urdf``).
+- ``panda``: the Franka Panda arm without its gripper (``models/panda_arm.urdf``).
 
 :func:`add_robot_plant` adds the simulated plant and its SceneGraph to a
 DiagramBuilder; :func:`make_nominal_plant` builds the separate model the
@@ -16,7 +21,6 @@ different payload).
 """
 
 import dataclasses
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -29,7 +33,6 @@ from pydrake.geometry import (
     SceneGraph,
 )
 from pydrake.math import RigidTransform, RollPitchYaw
-from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import (
     AddMultibodyPlantSceneGraph,
     ContactModel,
@@ -41,7 +44,6 @@ from pydrake.multibody.tree import ModelInstanceIndex, SpatialInertia, UnitInert
 from pydrake.systems.framework import DiagramBuilder, InputPort, OutputPort
 from pydrake.systems.primitives import Adder, PassThrough
 
-from drake_admittance.common.resources import model_path
 from drake_admittance.common.validation import (
     check_fields,
     check_tree,
@@ -51,57 +53,24 @@ from drake_admittance.common.validation import (
     require_nonnegative,
     require_positive,
 )
-
-
-@dataclass(frozen=True)
-class RobotSpec:
-    """Fixed facts about a shipped robot model."""
-
-    name: str
-    model_file: str
-    root_link: str
-    joint_names: tuple[str, ...]
-    end_body: str
-    end_frame: str
-    q0: tuple[float, ...]
-
-    @property
-    def num_joints(self) -> int:
-        return len(self.joint_names)
-
-
-BAXTER = RobotSpec(
-    name="baxter",
-    model_file="baxter_left_arm.urdf",
-    root_link="torso",
-    joint_names=tuple(f"left_{j}" for j in ("s0", "s1", "e0", "e1", "w0", "w1", "w2")),
-    end_body="left_hand",
-    end_frame="left_gripper",
-    # The paper's initial configuration (section IV-A).
-    q0=(0.06, -1.0, 1.19, 1.94, -0.67, 1.03, -0.5),
+from drake_admittance.plant.robot_model import (
+    RobotDescription,
+    RobotSpec,
+    add_robot_model,
+    robot_spec,
+    shipped_names,
 )
 
-PLANAR = RobotSpec(
-    name="planar",
-    model_file="planar_two_link.urdf",
-    root_link="base",
-    joint_names=("joint1", "joint2"),
-    end_body="link2",
-    end_frame="tip",
-    q0=(0.0, 0.0),
-)
-
-ROBOTS = {spec.name: spec for spec in (BAXTER, PLANAR)}
+BAXTER = robot_spec("baxter")
+PLANAR = robot_spec("planar")
+# The shipped robots' names (plant.robot may also be a RobotDescription).
+ROBOTS = shipped_names()
 
 
-def robot_spec(name: str) -> RobotSpec:
-    """Returns the RobotSpec of a shipped robot; ValueError on an unknown name."""
-    try:
-        return ROBOTS[name]
-    except KeyError:
-        raise ValueError(
-            f"robot: unknown robot '{name}'; valid: {', '.join(sorted(ROBOTS))}"
-        ) from None
+def robot_name(robot: str | RobotDescription) -> str:
+    """The short name of a robot (a shipped name, or the description's
+    ``name``, else its model's)."""
+    return robot if isinstance(robot, str) else robot_spec(robot).name
 
 
 @dataclass
@@ -168,8 +137,10 @@ class ContactConfig:
 class PlantConfig:
     """The simulated robot and its environment."""
 
-    # "baxter" or "planar".
-    robot: str = "baxter"
+    # A shipped robot ("baxter", "iiwa14", "panda" or "planar") or a
+    # RobotDescription mapping {file, packages, base_link, joints, end_frame,
+    # q0, ...}: any fixed-base arm from a URDF or SDF file (docs/robots.md).
+    robot: RobotDescription | str = "baxter"
     # An optional box obstacle; None for free space.
     obstacle: ObstacleConfig | None = None
     # Contact parameters of the robot–obstacle pair.
@@ -202,7 +173,7 @@ class PlantConfig:
     def validate(self, where: str = "plant") -> None:
         """Validates this config alone (see ``common.validation``)."""
         check_fields(self, where)
-        check_tree(self, robot_spec(self.robot).num_joints, where)
+        check_tree(self, robot_spec(self.robot, where).num_joints, where)
 
 
 @dataclass
@@ -229,22 +200,8 @@ class PlantHandles:
 
 def _load_robot(plant: MultibodyPlant, config: PlantConfig,
                 where: str = "plant") -> ModelInstanceIndex:
-    spec = robot_spec(config.robot)
-    try:
-        path = model_path(spec.model_file)
-    except FileNotFoundError as e:
-        raise ValueError(f"{where}.robot: {e} (robot '{config.robot}')") from None
-    parser = Parser(plant)
-    try:
-        if all(s == 1.0 for s in config.link_mass_scale):
-            (instance,) = parser.AddModels(str(path))
-        else:
-            text = scaled_urdf(path.read_text(encoding="utf-8"), spec, config.link_mass_scale)
-            (instance,) = parser.AddModelsFromString(text, "urdf")
-    except (RuntimeError, ValueError) as e:
-        first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
-        raise ValueError(f"{where}.robot: cannot load model file {path}: {first}") from None
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(spec.root_link, instance))
+    spec = robot_spec(config.robot, where)
+    instance = add_robot_model(plant, spec, config.link_mass_scale, where)
     if config.payload_mass > 0:
         end_body = plant.GetBodyByName(spec.end_body, instance)
         radius = 0.02
@@ -261,57 +218,6 @@ def _load_robot(plant: MultibodyPlant, config: PlantConfig,
             RigidTransform(np.asarray(config.payload_position, dtype=float)),
         )
     return instance
-
-
-def link_joint_index(root: ET.Element, spec: RobotSpec) -> dict[str, int]:
-    """For each link of a URDF tree (``root``): the index in
-    ``spec.joint_names`` of the nearest of those joints between the link and
-    the root, i.e. the joint that moves it; links no such joint moves (welded
-    to the root) are left out."""
-    parent_joint = {}
-    for joint in root.findall("joint"):
-        child = joint.find("child")
-        parent = joint.find("parent")
-        if child is not None and parent is not None:
-            parent_joint[child.get("link")] = (joint.get("name"), parent.get("link"))
-    index = {name: i for i, name in enumerate(spec.joint_names)}
-    out = {}
-    for link in root.findall("link"):
-        name = link.get("name")
-        current = name
-        while current in parent_joint:
-            joint_name, parent = parent_joint[current]
-            if joint_name in index:
-                out[name] = index[joint_name]
-                break
-            current = parent
-    return out
-
-
-def scaled_urdf(text: str, spec: RobotSpec, scale: list[float]) -> str:
-    """The URDF ``text`` with each moving link's mass and rotational inertia
-    (about its centre of mass, as URDF writes it) multiplied by its entry of
-    ``scale`` (one entry for all links, or one per joint; see
-    :attr:`PlantConfig.link_mass_scale`). The centres of mass stay."""
-    ET.register_namespace("drake", "http://drake.mit.edu")
-    root = ET.fromstring(text)
-    factors = [float(s) for s in scale]
-    moved_by = link_joint_index(root, spec)
-    for link in root.findall("link"):
-        k = moved_by.get(link.get("name"))
-        inertial = link.find("inertial")
-        if k is None or inertial is None:
-            continue
-        s = factors[0] if len(factors) == 1 else factors[k]
-        mass = inertial.find("mass")
-        if mass is not None:
-            mass.set("value", repr(float(mass.get("value")) * s))
-        inertia = inertial.find("inertia")
-        if inertia is not None:
-            for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
-                if inertia.get(key) is not None:
-                    inertia.set(key, repr(float(inertia.get(key)) * s))
-    return ET.tostring(root, encoding="unicode")
 
 
 def _remove_effort_limits(plant: MultibodyPlant, instance: ModelInstanceIndex) -> None:
