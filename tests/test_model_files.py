@@ -371,3 +371,40 @@ def test_planar_collision_geometry(planar):
     shapes = _collision_shapes_by_body(plant, scene_graph)
     assert set(shapes) == {"link2"}
     assert sorted(s.__name__ for s in shapes["link2"]) == ["Capsule", "Sphere"]
+
+
+# --------------------------------------------------------------------------
+# KUKA LBR iiwa 14 and Franka Panda (from Drake's RobotLocomotion/models)
+# --------------------------------------------------------------------------
+
+IIWA = MODELS / "iiwa14.urdf"
+PANDA = MODELS / "panda_arm.urdf"
+
+
+@pytest.mark.parametrize("path, base, q, mass, tau_g", [
+    # The reference numbers (pydrake 1.51.1, visuals and collisions
+    # stripped): total mass and Drake's gravity generalized force tau_g.
+    (IIWA, "base", 0.5, 30.61, [0.0, 29.2, 2.69, 0.42, -0.21, 0.40, 0.0]),
+    (PANDA, "panda_link0", 0.0, 17.99, [0.0, 3.48, 0.0, 3.45, 0.0, -1.30, 0.0]),
+])
+def test_published_mass_and_gravity(path, base, q, mass, tau_g):
+    plant, _, diagram = _load(path, base)
+    context = plant.GetMyMutableContextFromRoot(diagram.CreateDefaultContext())
+    plant.SetPositions(context, np.full(7, q))
+    total = sum(plant.get_body(i).default_mass() for i in plant.GetBodyIndices())
+    assert total == pytest.approx(mass, abs=1e-9)
+    np.testing.assert_allclose(plant.CalcGravityGeneralizedForces(context), tau_g, atol=0.006)
+    assert plant.num_actuators() == 7
+
+
+@pytest.mark.parametrize("path, licence, words", [
+    (IIWA, "LICENSE.iiwa_description", "Robert Krug & Todor Stoyanov"),
+    (PANDA, "LICENSE.franka_description", "Apache License"),
+])
+def test_new_arm_files_are_self_contained_and_licensed(path, licence, words):
+    text = path.read_text()
+    body = text[text.index("<robot"):]
+    for forbidden in ("package://", "<mesh", "filename="):
+        assert forbidden not in body, forbidden
+    assert "DEVIATION" in text and "RobotLocomotion/models" in text
+    assert words in (MODELS / licence).read_text()

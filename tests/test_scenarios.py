@@ -52,7 +52,7 @@ def test_the_expected_files_are_shipped():
     assert names == {
         "baxter_nn_tracking.yaml", "baxter_saturation.yaml", "baxter_admittance.yaml",
         "planar_saturation_comparison.yaml", "planar_collision_comparison.yaml",
-        "baxter_wall_contact.yaml",
+        "baxter_wall_contact.yaml", "iiwa14.yaml", "panda.yaml", "arms_admittance.yaml",
     }
     assert resolve_scenario_path(None).name == DEFAULT_SCENARIO_FILE
 

@@ -27,12 +27,33 @@ def check_model_file(description: RobotDescription, fields: dict) -> Path:
             raise ValueError(f"{fields['packages']}.{name}: no such folder: {folder}")
     text = re.sub(r"<!--.*?-->", "", path.read_text(encoding="utf-8", errors="replace"),
                   flags=re.S)
+    _check_world_joints(text, fields)
     for package in sorted(set(_PACKAGE_URL.findall(text))):
         if package not in description.packages:
             raise ValueError(
                 f"{fields['packages']}: the model refers to package://{package}/ but "
                 f"packages has no entry '{package}' (give packages: {{{package}: <folder>}})")
     return path
+
+
+def _check_world_joints(text: str, fields: dict) -> None:
+    """A joint from the world in the file must be a weld: Drake leaves a
+    URDF ``floating`` joint's child a free body (with a warning), which
+    this package would weld silently."""
+    try:
+        root = _xml_root(text)
+    except ET.ParseError:
+        return  # Drake's parser reports it
+    for joint in root.iter("joint"):
+        parent = joint.find("parent")
+        name = parent.get("link") if parent is not None and parent.get("link") else (
+            parent.text.strip() if parent is not None and parent.text else "")
+        kind = joint.get("type", "")
+        if name == "world" and kind not in ("fixed", "weld"):
+            raise ValueError(
+                f"{fields['base_link']}: the model's joint '{joint.get('name')}' to the world "
+                f"is {kind}; the base must be fixed (a floating or movable base is not "
+                "supported)")
 
 
 def _xml_root(text: str) -> ET.Element:
