@@ -392,7 +392,7 @@ def test_published_mass_and_gravity(path, base, q, mass, tau_g):
     plant, _, diagram = _load(path, base)
     context = plant.GetMyMutableContextFromRoot(diagram.CreateDefaultContext())
     plant.SetPositions(context, np.full(7, q))
-    total = sum(plant.get_body(BodyIndex(i)).default_mass() for i in range(plant.num_bodies()))
+    total = sum(plant.get_body(BodyIndex(i)).default_mass() for i in range(1, plant.num_bodies()))
     assert total == pytest.approx(mass, abs=1e-9)
     np.testing.assert_allclose(plant.CalcGravityGeneralizedForces(context), tau_g, atol=0.006)
     assert plant.num_actuators() == 7
