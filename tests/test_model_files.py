@@ -394,7 +394,9 @@ def test_published_mass_and_gravity(path, base, q, mass, tau_g):
     plant.SetPositions(context, np.full(7, q))
     total = sum(plant.get_body(BodyIndex(i)).default_mass() for i in range(1, plant.num_bodies()))
     assert total == pytest.approx(mass, abs=1e-9)
-    np.testing.assert_allclose(plant.CalcGravityGeneralizedForces(context), tau_g, atol=0.006)
+    # To the reference's three significant digits.
+    np.testing.assert_allclose(plant.CalcGravityGeneralizedForces(context), tau_g, rtol=1e-3,
+                               atol=0.006)
     assert plant.num_actuators() == 7
 
 
