@@ -413,3 +413,44 @@ def test_bad_robot_input_is_one_line_naming_the_field(bad_files, case, text, exp
     assert f"--scenario-text: {expected}" in line, line
     if case == "mesh format":
         assert "link2.stl" in line and ".obj" in line
+
+
+# ---------------------------------------------------------------- files that travel with a task
+
+OBJ = "mtllib link.mtl\nv 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0 0 0.1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
+
+
+def test_robot_files_travel_and_materialize(tmp_path):
+    from drake_admittance.plant.robot_files import (
+        materialize_scenario_robots,
+        robot_files,
+        scenario_robot_files,
+    )
+
+    src = tmp_path / "driver"
+    (src / "arm" / "meshes").mkdir(parents=True)
+    (src / "pkg" / "meshes").mkdir(parents=True)
+    for folder in (src / "arm" / "meshes", src / "pkg" / "meshes"):
+        (folder / "link.obj").write_text(OBJ)
+        (folder / "link.mtl").write_text("newmtl a\nKd 1 1 1\n")
+    text = ARM_URDF.replace('<box size="0.3 0.05 0.05"/>', '<mesh filename="meshes/link.obj"/>')
+    text = text.replace('<sphere radius="0.03"/>',
+                        '<mesh filename="package://my_arm/meshes/link.obj"/>')
+    (src / "arm" / "arm3.urdf").write_text(text)
+    description = RobotDescription(file=str(src / "arm" / "arm3.urdf"),
+                                   packages={"my_arm": str(src / "pkg")})
+    files = robot_files(description)
+    assert sorted(files) == ["model/arm3.urdf", "model/meshes/link.mtl", "model/meshes/link.obj",
+                             "packages/my_arm/meshes/link.mtl", "packages/my_arm/meshes/link.obj"]
+    assert robot_files("iiwa14") == {}
+    _, scenario = load_scenario(SCENARIOS / "iiwa14.yaml", "iiwa14_nn_tracking")
+    scenario.plant.robot = description
+    files = scenario_robot_files(scenario)
+    # The worker: another folder, the driver's gone.
+    import shutil
+    shutil.rmtree(src)
+    materialize_scenario_robots(scenario, files, tmp_path / "worker")
+    spec = robot_spec(scenario.plant.robot)
+    assert spec.joint_names == ("j1", "j2", "j3")
+    assert spec.model_file == str(tmp_path / "worker" / "model" / "arm3.urdf")
+    make_nominal_plant(PlantConfig(robot=scenario.plant.robot))
