@@ -417,7 +417,8 @@ def test_bad_robot_input_is_one_line_naming_the_field(bad_files, case, text, exp
 
 # ---------------------------------------------------------------- files that travel with a task
 
-OBJ = "mtllib link.mtl\nv 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0 0 0.1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
+OBJ = ("mtllib link.mtl\nv 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0 0 0.1\n"
+       "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n")
 
 
 def test_robot_files_travel_and_materialize(tmp_path):
