@@ -18,7 +18,8 @@
 # desired compliance and estimate lag, which do not depend on the arm).
 #
 # Gains per arm, by one rule (docs/robots.md, "Gains for a new arm"):
-#   K_v_j = omega_v * D_jj(q0), omega_v = 5 rad/s, rounded to 2 digits,
+#   K_v_j = max(1, omega_v * D_jj(q0)), omega_v = 5 rad/s, rounded to 2
+#   digits (the floor: the paper's stability condition K_v - I >= 0),
 # a velocity loop of bandwidth ~5 rad/s on every joint (Baxter's shoulder
 # and elbow have K_v / D_jj = 3.2-6.6 rad/s). D_jj(q0) of this model (its
 # reflected rotor inertias included) = [6.01, 7.10, 4.15, 4.21, 1.34, 1.18,

@@ -284,11 +284,11 @@ def _rounded(x: float) -> float:
 
 @pytest.mark.parametrize("arm", ["iiwa14", "panda"])
 def test_gains_follow_the_stated_rule(arm):
-    """K_v_j = 5 rad/s x D_jj(q0), to two digits (docs/robots.md)."""
+    """K_v_j = max(1, 5 rad/s x D_jj(q0)), to two digits (docs/robots.md)."""
     _, scenario = load_scenario(arm, f"{arm}_nn_tracking")
     model = NominalModel(make_nominal_plant(scenario.plant), robot_spec(arm))
     D = model.mass_matrix(np.array(robot_spec(arm).q0))
-    assert scenario.controller.K_v == [_rounded(5.0 * d) for d in np.diag(D)]
+    assert scenario.controller.K_v == [max(1.0, _rounded(5.0 * d)) for d in np.diag(D)]
     assert list(scenario.q0[1:]) == list(robot_spec(arm).q0[1:])
 
 
@@ -455,3 +455,20 @@ def test_robot_files_travel_and_materialize(tmp_path):
     assert spec.joint_names == ("j1", "j2", "j3")
     assert spec.model_file == str(tmp_path / "worker" / "model" / "arm3.urdf")
     make_nominal_plant(PlantConfig(robot=scenario.plant.robot))
+
+
+def test_the_bring_your_own_arm_example_runs(tmp_path):
+    """docs/robots.md's complete example, as written there (1 s)."""
+    import re
+
+    text = (Path(__file__).parents[1] / "docs" / "robots.md").read_text()
+    (tmp_path / "arm3.urdf").write_text(re.search(r"```xml\n(.*?)```", text, re.S).group(1))
+    (tmp_path / "arm3.yaml").write_text(
+        re.search(r"```yaml\n(arm3_admittance:.*?)```", text, re.S).group(1))
+    code, err = run_main(["run", tmp_path / "arm3.yaml", "--scenario-text",
+                          "{final_time: 1.5, external_torque: !ConstantTorque {t_on: 0.5}}",
+                          "--out", tmp_path / "out", "--no-figures"])
+    assert code == 0 and "warning" not in err, err
+    metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    # The 0.5 N·m push on joint 1 bends q_r by up to about 0.5 / K_d = 0.025 rad.
+    assert 0.005 < metrics["desired_deviation"]["max_abs"][0] < 0.03

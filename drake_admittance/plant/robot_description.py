@@ -33,7 +33,8 @@ class ContactSphere:
 
 @dataclass
 class RobotDescription:
-    """A fixed-base arm from a model file (see the module docstring)."""
+    """Any fixed-base arm from a URDF or SDF model file, written as a mapping
+    at ``plant.robot`` instead of a shipped name (docs/robots.md)."""
 
     # The model file, URDF (.urdf) or SDF (.sdf). A relative path is relative
     # to the scenario file that names it (to the current directory for
