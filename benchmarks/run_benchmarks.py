@@ -4,7 +4,9 @@ For each scenario (every named scenario of every shipped file) it reports the
 wall time, real-time factor, integrator steps and derivative evaluations per
 simulated second, and µs per derivative evaluation; and, in the same run, the
 same figures for a reference diagram with the same plant, obstacle and
-trajectory driven by Drake's C++ ``InverseDynamicsController``. With
+trajectory driven by Drake's C++ ``InverseDynamicsController``: each
+scenario's own arm (``plant.robot``: Baxter, the iiwa 14, the Panda, the
+planar arm or a user's model), its nominal model built from the same file. With
 ``--accuracy-check`` it also reruns each scenario at accuracy 1e-7 and reports
 the largest joint-position deviation of the benchmarked run from it.
 
@@ -232,11 +234,13 @@ def benchmark_one(args) -> dict:
 
 def _expected_cost(task) -> tuple:
     from drake_admittance.experiment.scenario import load_scenario
+    from drake_admittance.plant.robot_plant import robot_name
 
     path, name = task[:2]
     _, scenario = load_scenario(path, name)
-    return (scenario.plant.obstacle is not None and scenario.plant.robot == "baxter",
-            scenario.plant.robot == "baxter", scenario.final_time)
+    seven_joints = robot_name(scenario.plant.robot) != "planar"
+    return (scenario.plant.obstacle is not None and seven_joints, seven_joints,
+            scenario.final_time)
 
 
 def main(argv=None) -> int:
