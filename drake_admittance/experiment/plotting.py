@@ -104,6 +104,12 @@ def _label(items: list[Results], r: Results, what: str) -> str:
     return what if len(items) == 1 else f"{what} ({r.name})"
 
 
+def _joint_name(items, j: int) -> str:
+    """Joint j's name, or "joint j+1" when the runs are of different arms."""
+    names = {r.joint_names[j] for r in items}
+    return names.pop() if len(names) == 1 else f"joint {j + 1}"
+
+
 def plot_joint_tracking(results, joints=None) -> Figure:
     """q of each run against its reference q_r; q_d where it differs."""
     items = _as_list(results)
@@ -118,7 +124,7 @@ def plot_joint_tracking(results, joints=None) -> Figure:
                 ax.plot(r.t, r.q_r[:, j], color=_style(i)["color"], linestyle="--",
                         linewidth=1.0, label=_label(items, r, "q_r"))
             ax.plot(r.t, r.q[:, j], **_style(i), label=_label(items, r, "q"))
-        ax.set_ylabel(f"{first.joint_names[j]} [rad]")
+        ax.set_ylabel(f"{_joint_name(items, j)} [rad]")
     return _finish(fig, axes)
 
 
@@ -157,7 +163,7 @@ def _overlay(results, joints, title: str, values, label: str, unit: str,
             ax.axhline(0.0, color="k", linewidth=0.5)
         if decorate is not None:
             decorate(ax, items, j)
-        ax.set_ylabel(f"{items[0].joint_names[j]} [{unit}]")
+        ax.set_ylabel(f"{_joint_name(items, j)} [{unit}]")
     return _finish(fig, axes)
 
 
@@ -197,7 +203,7 @@ def plot_reference(results, joints=None) -> Figure:
             left.plot(r.t, r.q_r[:, j], **_style(i), label=_label(items, r, "q_r"))
             right.plot(r.t, r.q_r[:, j] - r.q_d[:, j], **_style(i),
                        label=_label(items, r, "q_r − q_d"))
-        name = items[0].joint_names[j]
+        name = _joint_name(items, j)
         left.set_ylabel(f"{name} [rad]")
         right.set_ylabel(f"{name} q_r − q_d [rad]")
     return _finish(fig, axes)
@@ -217,7 +223,7 @@ def plot_observer(results, joints=None) -> Figure:
                     label=_label(items, r, "τ_ext"))
             ax.plot(r.t, r.tau_ext_hat[:, j], color=color, linestyle="--",
                     label=_label(items, r, "τ̂_ext"))
-        ax.set_ylabel(f"{items[0].joint_names[j]} [N·m]")
+        ax.set_ylabel(f"{_joint_name(items, j)} [N·m]")
     return _finish(fig, axes)
 
 
