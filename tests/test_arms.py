@@ -347,6 +347,7 @@ FLOATING_ARM = ARM_URDF.replace(
     '<joint name="float" type="floating"><parent link="world"/><child link="base"/></joint>')
 PACKAGE_ARM = ARM_URDF.replace(
     '<box size="0.3 0.05 0.05"/>', '<mesh filename="package://my_arm/meshes/link2.obj"/>')
+NO_EFFORT_ARM = ARM_URDF.replace('effort="20" ', "")
 STL_ARM = ARM_URDF.replace('<box size="0.3 0.05 0.05"/>', '<mesh filename="link2.stl"/>')
 
 
@@ -384,6 +385,9 @@ BAD = [
      "plant.robot.packages.my_arm: no such folder"),
     ("mesh format", lambda d: _robot(file=str(d / "stl.urdf")),
      "plant.robot.file: cannot load model file"),
+    ("no effort limit", lambda d: "{plant: {robot: {file: " + str(d / "no_effort.urdf")
+     + "}}, saturation: {tau_min: [-.inf], tau_max: [.inf]}}",
+     "plant.robot: joint 'j3' has no effort limit in the model file"),
     ("unknown key", lambda d: _robot(flie="arm3.urdf"), "plant.robot.flie: unknown key"),
     ("unknown name", lambda d: "{plant: {robot: ur5}}", "plant.robot: must be one of baxter"),
     ("link_mass_scale", lambda d: "{plant: {robot: {file: " + str(d / "arm3.urdf")
@@ -400,6 +404,7 @@ def bad_files(user_arm):
     (user_arm / "floating.urdf").write_text(FLOATING_ARM)
     (user_arm / "package.urdf").write_text(PACKAGE_ARM)
     (user_arm / "stl.urdf").write_text(STL_ARM)
+    (user_arm / "no_effort.urdf").write_text(NO_EFFORT_ARM)
     (user_arm / "link2.stl").write_text("solid x\nendsolid x\n")
     return user_arm
 
