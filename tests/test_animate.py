@@ -21,7 +21,7 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from drake_admittance import load_results, run_scenario
 from drake_admittance.cli import main
 from drake_admittance.config.scenario_file import load_scenario, resolve_scenario_path
-from drake_admittance.figures import animate
+from drake_admittance.figures import animate, replay
 from drake_admittance.plant.robot_plant import PlantConfig, make_nominal_plant
 
 NAME = "planar_collision_admittance"
@@ -93,12 +93,12 @@ def test_page_fetches_nothing_from_outside(page):
 
 def test_keyframes_are_the_subsampled_log(run_dir, page):
     t = load_results(run_dir).t
-    expected = np.unique(np.round((t - t[0]) * animate.FRAMES_PER_SECOND)).size
+    expected = np.unique(np.round((t - t[0]) * replay.FRAMES_PER_SECOND)).size
     assert expected == pytest.approx(FINAL_TIME * 30 + 1, abs=1)
     keys = tracks(page)[(f"/replay/{NAME}/robot/link2", "position")]
     assert [k["time"] for k in keys] == list(range(expected))
     (anim,) = [c for c in commands(page) if c["type"] == "set_animation"]
-    assert anim["animations"][0]["clip"]["fps"] == animate.FRAMES_PER_SECOND
+    assert anim["animations"][0]["clip"]["fps"] == replay.FRAMES_PER_SECOND
 
 
 @pytest.mark.parametrize("frame", [0, 40, 81, int(FINAL_TIME * 30)])
@@ -118,7 +118,7 @@ def test_transform_is_forward_kinematics_of_logged_q(run_dir, page, frame):
 
 def test_frame_data_is_forward_kinematics(run_dir):
     r = load_results(run_dir)
-    frames = animate.replay_frames(r)
+    frames = replay.replay_frames(r)
     assert frames.reference == "q_r" and frames.num_frames == int(FINAL_TIME * 30) + 1
     np.testing.assert_array_equal(frames.t, r.t[frames.log_index])
     assert np.all(np.abs(frames.t - frames.frame_numbers / 30) <= 0.0025 + 1e-12)
@@ -134,7 +134,7 @@ def test_frame_data_is_forward_kinematics(run_dir):
 
 def test_arrow_is_the_logged_force_at_the_box(run_dir, page):
     r = load_results(run_dir)
-    frames = animate.replay_frames(r)
+    frames = replay.replay_frames(r)
     force = np.linalg.norm(frames.force, axis=1)
     shown = force >= animate.FORCE_SHOWN_ABOVE
     assert 10 < shown.sum() < frames.num_frames  # contact from t = 2.7 s
@@ -178,7 +178,7 @@ def test_desired_hand_path_is_a_line_through_x_d(run_dir, tmp_path):
     assert line["object"]["object"]["type"] == "Line"
     data = line["object"]["geometries"][0]["data"]["attributes"]["position"]["array"]
     vertices = np.frombuffer(data.data, dtype=np.float32).reshape(-1, 3)
-    _, index = animate.select_frames(signals["t"])
+    _, index = replay.select_frames(signals["t"])
     np.testing.assert_allclose(vertices, signals["x_d"][index], atol=1e-6)
     assert "Purple line: the desired hand path x_d." in page
 
@@ -191,7 +191,7 @@ def test_force_scale_is_a_round_number():
 
 
 def test_meshcat_server_is_closed_and_ports_do_not_clash(run_dir, tmp_path):
-    frames = animate.replay_frames(load_results(run_dir))
+    frames = replay.replay_frames(load_results(run_dir))
     _, port = animate.render_page([frames], "<div></div>", "t", 0.01, None)
     with socket.socket() as s, pytest.raises(OSError):
         s.settimeout(2.0)

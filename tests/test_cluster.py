@@ -274,3 +274,33 @@ def test_dashboard_prints_its_url_and_serves_the_page(tmp_path):
     (url, page), = seen.items()
     assert re.fullmatch(r"http://127\.0\.0\.1:\d+/status", url), url
     assert "Dask Diagnostic UI" in page and "Task Stream" in page
+
+
+def test_a_users_arm_travels_with_its_tasks(cluster):
+    """A sweep over a user's URDF (with a mesh it references) that only the
+    driver has: the model's files go with each task, and each run's
+    scenario.yaml keeps the driver's path."""
+    from test_arms import ARM_URDF, OBJ, USER_SCENARIO
+
+    arm = cluster.hidden / "my_arm"
+    (arm / "meshes").mkdir(parents=True)
+    (arm / "meshes" / "link.obj").write_text(OBJ)
+    (arm / "meshes" / "link.mtl").write_text("newmtl a\nKd 1 1 1\n")
+    (arm / "arm3.urdf").write_text(ARM_URDF.replace(
+        '<sphere radius="0.03"/>', '<mesh filename="meshes/link.obj"/>'))
+    (arm / "arm.yaml").write_text(USER_SCENARIO.replace("final_time: 3.0", "final_time: 0.3")
+                                  .replace("transient: 0.5", "transient: 0.1")
+                                  + "  plant: {robot: {file: arm3.urdf}}\n")
+    spec = arm / "spec.yaml"
+    spec.write_text(f"base: {{file: {arm / 'arm.yaml'}, scenario: arm}}\n"
+                    "parameters: {observer.K_p: {values: [5.0, 10.0]}}\n")
+    out = cluster.hidden / "arm_sweep"
+    code, err = run_main(["sweep", spec, "--out", out, "--scheduler", cluster.address,
+                          "--no-figures"])
+    assert code == 0, err
+    rows = _rows(out)
+    assert [r["status"] for r in rows] == ["ok", "ok"], rows
+    for row in rows:
+        _verified(out / "runs" / row["id"])
+        assert str(arm / "arm3.urdf") in (out / "runs" / row["id"] / "scenario.yaml").read_text()
+    assert list(cluster.client.run(os.listdir, str(cluster.hidden)).values()) == [[]]

@@ -6,12 +6,14 @@ Reading and writing scenario files: :mod:`.scenario_file`."""
 import copy
 import dataclasses
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
 from drake_admittance.common.validation import choices, register_choices
 from drake_admittance.diagram.build import DiagramConfig
 from drake_admittance.diagram.simulate import default_simulator_config
+from drake_admittance.plant.robot_model import resolve_description
 from drake_admittance.plant.robot_plant import robot_spec
 
 # The figures a scenario can ask for (see plotting.FIGURES for what each is).
@@ -178,6 +180,16 @@ def expand_preset(scenario: Scenario) -> Scenario:
         scenario.admittance.ik_solver = "interior_closed_form"
     scenario.preset = ""
     return scenario
+
+
+def resolve_robot_paths(scenario: DiagramConfig, base_dir: str | Path | None) -> None:
+    """Makes the relative model file and package folders of
+    ``plant.robot`` and ``nominal_plant.robot`` (a RobotDescription)
+    absolute against ``base_dir`` (None: the current directory), in place:
+    a scenario file's paths are relative to the file."""
+    for plant in (scenario.plant, scenario.nominal_plant):
+        if plant is not None and not isinstance(plant.robot, str):
+            plant.robot = resolve_description(plant.robot, base_dir)
 
 
 def validate_joints(joints: list[int], n: int, where: str) -> None:

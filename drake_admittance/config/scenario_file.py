@@ -41,6 +41,9 @@ the written file is itself a scenario file that reproduces the run.
 
 
 import copy
+
+# The figures a scenario can ask for (see plotting.FIGURES for what each is).
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -49,8 +52,6 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load_data, yaml_load_typed
 
 from drake_admittance.common.resources import scenarios_dir
 from drake_admittance.common.validation import check_fields
-
-# The figures a scenario can ask for (see plotting.FIGURES for what each is).
 from drake_admittance.config.scenario import (
     COMPARISONS_KEY,
     DEFAULT_SCENARIO_FILE,
@@ -62,6 +63,7 @@ from drake_admittance.config.scenario import (
     ScenarioError,
     _ComparisonsSection,
     expand_preset,
+    resolve_robot_paths,
 )
 from drake_admittance.config.yaml_schema import SchemaError, check_yaml
 
@@ -170,6 +172,7 @@ class ScenarioFile:
             check_yaml(self._raw[name], Scenario, name)
             scenario = yaml_load_typed(schema=Scenario, data=self.text, child_name=name)
             expand_preset(scenario)
+            resolve_robot_paths(scenario, self.path.parent)
         except (SchemaError, ValueError, RuntimeError) as e:
             raise scenario_error(self.source, name, e) from None
         if not (override and override.strip()):
@@ -424,10 +427,18 @@ def _merge(scenario: Scenario, text: str, source: str) -> tuple[Scenario, dict]:
         check_yaml(raw, Scenario, "", current=scenario)
         merged = yaml_load_typed(schema=Scenario, data=text, defaults=scenario)
         expand_preset(merged)
+        resolve_robot_paths(merged, None)
     except (SchemaError, ValueError, RuntimeError) as e:
         field_name, what = _field_and_what(e)
         raise ScenarioError(source, field_name, what) from None
     return merged, raw
+
+
+def _dump(scenario: Scenario, name: str) -> str:
+    text = yaml_dump_typed(scenario, schema=Scenario, child_name=name)
+    # A shipped robot's name is the str alternative of plant.robot's union,
+    # which Drake writes with an explicit tag; a plain name loads the same.
+    return re.sub(r"^(\s*robot: )!!str '([A-Za-z0-9_]+)'$", r"\1\2", text, flags=re.M)
 
 
 def dump_scenario(scenario: Scenario, name: str) -> str:
@@ -435,9 +446,9 @@ def dump_scenario(scenario: Scenario, name: str) -> str:
 
     Raises RuntimeError if reloading the text would not give the same
     scenario (it would then not reproduce the run)."""
-    text = yaml_dump_typed(scenario, schema=Scenario, child_name=name)
+    text = _dump(scenario, name)
     reloaded = yaml_load_typed(schema=Scenario, data=text, child_name=name)
-    again = yaml_dump_typed(reloaded, schema=Scenario, child_name=name)
+    again = _dump(reloaded, name)
     if again != text:
         raise RuntimeError(f"scenario '{name}' does not round-trip through YAML")
     return text

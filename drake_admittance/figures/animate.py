@@ -81,7 +81,8 @@ _SHAFT_RADIUS, _HEAD_LENGTH, _HEAD_RADIUS = 0.007, 0.04, 0.018
 # Ghost geometry is drawn this much larger than the robot's.
 _GHOST_INFLATION = {"reference": 1.02, "desired": 1.04}
 # Camera direction (from the scene's centre towards the camera), per robot.
-_VIEW = {"baxter": (0.9, 0.9, 1.0), "planar": (0.35, -0.55, 1.0)}
+_VIEW = {"baxter": (0.9, 0.9, 1.0), "planar": (0.35, -0.55, 1.0), "iiwa14": (1.0, -0.8, 0.6),
+         "panda": (1.0, -0.8, 0.6)}
 
 
 def force_scale(max_force: float) -> float:

@@ -18,7 +18,7 @@ from pydrake.geometry import (
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_admittance.plant.robot_plant import add_robot_plant, robot_spec
+from drake_admittance.plant.robot_plant import add_robot_plant, robot_name, robot_spec
 from drake_admittance.results.directory import (
     LOG_FILE,
     SCENARIO_FILE,
@@ -246,7 +246,7 @@ def replay_frames(results: Results, fps: float = FRAMES_PER_SECOND) -> ReplayFra
         x_d = results.x_d[:n_rows][index]
         x_d = x_d[np.isfinite(x_d).all(axis=1)]
     return ReplayFrames(
-        name=results.name, robot=results.scenario.plant.robot, status=results.status,
+        name=results.name, robot=robot_name(results.scenario.plant.robot), status=results.status,
         reference=reference, t=t[index], frame_numbers=numbers, log_index=index,
         visuals=visuals, body_poses={b: poses[b] for b in moving}, ghost_poses=ghost,
         desired_poses=desired,

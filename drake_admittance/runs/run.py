@@ -28,7 +28,7 @@ from drake_admittance.config.scenario import Scenario
 from drake_admittance.config.scenario_file import dump_scenario
 from drake_admittance.diagram.build import DiagramHandles, build_diagram
 from drake_admittance.diagram.simulate import SimulationFailure, SimulationLog, simulate
-from drake_admittance.plant.robot_plant import robot_spec
+from drake_admittance.plant.robot_plant import robot_name, robot_spec
 from drake_admittance.results.directory import (
     Results,
     ResultsError,
@@ -107,7 +107,7 @@ def _metrics(scenario: Scenario, name: str, signals, log: SimulationLog,
              total_wall: float) -> dict:
     n = scenario.num_joints
     tau_min, tau_max = scenario.saturation.limits(n)
-    metrics = {"status": "ok", "scenario_name": name, "robot": scenario.plant.robot}
+    metrics = {"status": "ok", "scenario_name": name, "robot": robot_name(scenario.plant.robot)}
     metrics["joint_names"] = list(robot_spec(scenario.plant.robot).joint_names)
     metrics["transient"] = scenario.transient
     metrics.update(compute_metrics(

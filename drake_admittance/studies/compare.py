@@ -14,6 +14,7 @@ from pathlib import Path
 from drake_admittance.config.scenario import Comparison, Scenario, validate_joints
 from drake_admittance.config.scenario_file import dump_scenario
 from drake_admittance.figures.remake import save_comparison_figures
+from drake_admittance.plant.robot_files import scenario_robot_files
 from drake_admittance.results.comparison import COMPARISON_FILE
 from drake_admittance.results.store import (
     PendingDir,
@@ -123,7 +124,8 @@ def run_comparison(
     pending = PendingDir(out_dir, overwrite=overwrite, kind="comparison")
     try:
         tasks = [Task(key=name, name=name, text=text, wall_time_limit=wall_time_limit,
-                      figures=figures) for text, name in zip(texts, names, strict=True)]
+                      figures=figures, robot_files=scenario_robot_files(scenario) or None)
+                 for text, (name, scenario) in zip(texts, scenarios, strict=True)]
         with Executor(None if (scheduler or scheduler_file) else local, scheduler=scheduler,
                       scheduler_file=scheduler_file, dashboard=dashboard,
                       on_dashboard=on_dashboard) as executor:

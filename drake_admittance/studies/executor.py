@@ -95,7 +95,7 @@ def one_line(text: str) -> str:
 
 
 def run_task(text: str, name: str, wall_time_limit: float | None = None,
-             figures: bool = False) -> dict:
+             figures: bool = False, robot_files: dict[str, bytes] | None = None) -> dict:
     """Runs the scenario ``name`` of the YAML ``text`` into a temporary
     directory of this process's own and returns its files.
 
@@ -103,7 +103,13 @@ def run_task(text: str, name: str, wall_time_limit: float | None = None,
     "package"}``: ``package`` is the results directory as bytes
     (:func:`drake_admittance.results.transport.pack`), or None where the
     run wrote none. Never raises for a bad scenario or a failed simulation
-    (status "failed" and the error's one line)."""
+    (status "failed" and the error's one line).
+
+    ``robot_files``: the files of a user's arm (see
+    :func:`drake_admittance.plant.robot_files.scenario_robot_files`), written
+    into the task's directory for the simulation; the recorded
+    ``scenario.yaml`` keeps the driver's paths, so that it reproduces the
+    run where it is published."""
     for key, value in THREAD_ENV.items():
         os.environ.setdefault(key, value)
     start = time.perf_counter()
@@ -118,9 +124,15 @@ def run_task(text: str, name: str, wall_time_limit: float | None = None,
 
         scenario = yaml_load_typed(schema=Scenario, data=text, child_name=name)
         with tempfile.TemporaryDirectory(prefix="drake-admittance-task-") as local:
+            if robot_files:
+                from drake_admittance.plant.robot_files import materialize_scenario_robots
+
+                materialize_scenario_robots(scenario, robot_files, Path(local) / "robot")
             outcome = run_scenario(scenario, Path(local) / name, name=name, figures=figures,
                                    wall_time_limit=wall_time_limit, warn=warnings.append)
             status, metrics, error = outcome.status, outcome.metrics, one_line(outcome.error)
+            if robot_files:
+                _record_driver_scenario(outcome.path, text)
             package = pack(outcome.path)
     except Exception as e:  # a task reports, it does not raise
         status, metrics, package = "failed", {}, None
@@ -134,6 +146,16 @@ def sleep_task(seconds: float) -> dict:
     """A task that only sleeps (for tests of the engine: a stand-in for a hang)."""
     time.sleep(seconds)
     return {"status": "ok", "metrics": {}, "error": "", "wall_time": seconds, "warnings": []}
+
+
+def _record_driver_scenario(directory: Path, text: str) -> None:
+    """The results directory's scenario.yaml as the driver wrote it (its
+    model paths, not this worker's copies), its manifest updated."""
+    from drake_admittance.results.directory import SCENARIO_FILE
+    from drake_admittance.results.store import record_files
+
+    (directory / SCENARIO_FILE).write_text(text, encoding="utf-8")
+    record_files(directory, [directory / SCENARIO_FILE])
 
 
 def sized_results_task(size: int) -> dict:
@@ -163,6 +185,8 @@ class Task:
     text: str
     wall_time_limit: float | None = None
     figures: bool = False
+    # The files of a user's arm the task carries (see run_task).
+    robot_files: dict | None = field(default=None, repr=False)
     # Test hook: run this module-level callable with these arguments instead.
     function: Callable | None = field(default=None, repr=False)
     args: tuple = ()
@@ -416,7 +440,7 @@ class Executor:
         if task.function is not None:
             return self.client.submit(task.function, *task.args, key=key, pure=False)
         return self.client.submit(run_task, task.text, task.name, task.wall_time_limit,
-                                  task.figures, key=key, pure=False)
+                                  task.figures, task.robot_files, key=key, pure=False)
 
     @staticmethod
     def _collect(future) -> dict:

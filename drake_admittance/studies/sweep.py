@@ -30,6 +30,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from drake_admittance.config.scenario_file import dump_scenario
+from drake_admittance.plant.robot_files import scenario_robot_files
 from drake_admittance.results.store import (
     MANIFEST_FILE,
     check_target,
@@ -285,7 +286,8 @@ def _run_locked(spec, out, runs, texts, record, base_name, executor, *, resume, 
     if isinstance(progress, bool) or progress is None:
         progress = Progress(len(todo)) if progress or progress is None else None
     tasks = [Task(key=run.id, name=base_name, text=texts[run.id],
-                  wall_time_limit=spec.wall_time_limit, figures=spec.run_figures)
+                  wall_time_limit=spec.wall_time_limit, figures=spec.run_figures,
+                  robot_files=scenario_robot_files(run.scenario) or None)
              for run in todo]
 
     def done(task: Task, result: dict) -> None:
