@@ -246,6 +246,45 @@ def _set_contact_properties(props: ProximityProperties, contact: ContactConfig) 
             props.AddProperty("material", name, value)
 
 
+def _add_obstacle(plant, config: PlantConfig):
+    """The obstacle box welded to the world (its collision geometry's id),
+    or None."""
+    if config.obstacle is None:
+        return None
+    o = config.obstacle
+    X_WO = RigidTransform(
+        RollPitchYaw(np.radians(np.asarray(o.rpy_deg, dtype=float))),
+        np.asarray(o.position, dtype=float),
+    )
+    box = Box(*o.size)
+    geometry = plant.RegisterCollisionGeometry(
+        plant.world_body(), X_WO, box, "obstacle", _contact_properties(config.contact)
+    )
+    plant.RegisterVisualGeometry(
+        plant.world_body(), X_WO, box, "obstacle_visual", np.array([0.6, 0.4, 0.3, 0.6])
+    )
+    return geometry
+
+
+def _assign_contact_roles(plant, scene_graph, instance, config: PlantConfig) -> None:
+    """Contact parameters of the robot's own collision geometries. Without an
+    obstacle there is nothing for them to touch (the model has no
+    self-collision candidate pairs), so they lose their proximity role: the
+    contact query then has no geometry to update at every derivative
+    evaluation."""
+    inspector = scene_graph.model_inspector()
+    source_id = plant.get_source_id()
+    for body_index in plant.GetBodyIndices(instance):
+        body = plant.get_body(body_index)
+        for geometry_id in plant.GetCollisionGeometriesForBody(body):
+            if config.obstacle is None:
+                scene_graph.RemoveRole(source_id, geometry_id, Role.kProximity)
+                continue
+            props = ProximityProperties(inspector.GetProximityProperties(geometry_id))
+            _set_contact_properties(props, config.contact)
+            scene_graph.AssignRole(source_id, geometry_id, props, RoleAssign.kReplace)
+
+
 def add_robot_plant(builder: DiagramBuilder, config: PlantConfig) -> PlantHandles:
     """Adds the simulated robot, its SceneGraph and the ground-truth external
     force to ``builder``.
@@ -280,41 +319,12 @@ def add_robot_plant(builder: DiagramBuilder, config: PlantConfig) -> PlantHandle
         # make it an unrestricted update that runs before them.
         plant.SetUseSampledOutputPorts(False)
     instance = _load_robot(plant, config)
-    obstacle_geometry = None
-    if config.obstacle is not None:
-        o = config.obstacle
-        X_WO = RigidTransform(
-            RollPitchYaw(np.radians(np.asarray(o.rpy_deg, dtype=float))),
-            np.asarray(o.position, dtype=float),
-        )
-        box = Box(*o.size)
-        obstacle_geometry = plant.RegisterCollisionGeometry(
-            plant.world_body(), X_WO, box, "obstacle", _contact_properties(config.contact)
-        )
-        plant.RegisterVisualGeometry(
-            plant.world_body(), X_WO, box, "obstacle_visual", np.array([0.6, 0.4, 0.3, 0.6])
-        )
+    obstacle_geometry = _add_obstacle(plant, config)
     plant.set_contact_model(ContactModel.kPoint)
     plant.set_stiction_tolerance(config.contact.stiction_tolerance)
     plant.Finalize()
     _remove_effort_limits(plant, instance)
-
-    # Contact parameters of the robot's own collision geometries. Without an
-    # obstacle there is nothing for them to touch (the model has no
-    # self-collision candidate pairs), so they lose their proximity role: the
-    # contact query then has no geometry to update at every derivative
-    # evaluation.
-    inspector = scene_graph.model_inspector()
-    source_id = plant.get_source_id()
-    for body_index in plant.GetBodyIndices(instance):
-        body = plant.get_body(body_index)
-        for geometry_id in plant.GetCollisionGeometriesForBody(body):
-            if config.obstacle is None:
-                scene_graph.RemoveRole(source_id, geometry_id, Role.kProximity)
-                continue
-            props = ProximityProperties(inspector.GetProximityProperties(geometry_id))
-            _set_contact_properties(props, config.contact)
-            scene_graph.AssignRole(source_id, geometry_id, props, RoleAssign.kReplace)
+    _assign_contact_roles(plant, scene_graph, instance, config)
 
     n = spec.num_joints
     applied = builder.AddNamedSystem("tau_ext_applied", PassThrough(n))
