@@ -14,10 +14,10 @@ member-major (entry k n + i is joint i of member k):
   (:class:`EnsembleMomentumObserver`, the nominal model's terms of all
   members from one call) and the external torque;
 - the shipped C++ blocks at width K n with the members' parameters side
-  by side: the trajectory (``SinusoidTrajectory``), the saturation, the
-  discrete-time joint admittance (``JointAdmittance``, block-diagonal) and
-  the gravity compensation (``InverseDynamics`` on the ensemble's nominal
-  plant).
+  by side: the trajectory (``SinusoidTrajectory``), the saturation and the
+  gravity compensation (``InverseDynamics`` on the ensemble's nominal
+  plant); the discrete-time joint admittance, one single run's
+  ``JointAdmittance`` per member (:class:`EnsembleJointAdmittance`).
 
 This is the prototype of issue "Ensembles": free space, study mode, the
 ``baxter_admittance`` structure; :func:`check_members` says what else it
@@ -42,6 +42,7 @@ from pydrake.systems.primitives import (
 from drake_admittance.common.validation import per_joint
 from drake_admittance.controllers.adaptive_nn import AdaptiveNNConfig
 from drake_admittance.diagram.signals import logged_wires
+from drake_admittance.ensemble.admittance import EnsembleJointAdmittance
 from drake_admittance.ensemble.controller import EnsembleNNController
 from drake_admittance.ensemble.external_torque import EnsembleLinearStateTorque
 from drake_admittance.ensemble.nominal import EnsembleNominalModel, member_instances
@@ -51,7 +52,7 @@ from drake_admittance.ensemble.plant import (
     add_ensemble_plant,
     make_ensemble_nominal_plant,
 )
-from drake_admittance.systems.admittance import AdmittanceConfig, JointAdmittance
+from drake_admittance.systems.admittance import AdmittanceConfig
 from drake_admittance.systems.gravity_compensation import GravityCompensation
 from drake_admittance.systems.momentum_observer import MomentumObserverConfig
 from drake_admittance.systems.saturation import SaturationConfig, add_saturation
@@ -236,10 +237,8 @@ def build_ensemble(members: list) -> EnsembleHandles:
     b.builder.Connect(b.wires["x"], observer.GetInputPort("x"))
     b.builder.Connect(tau_applied, observer.GetInputPort("tau_applied"))
     b.wires["tau_ext_hat"] = observer.GetOutputPort("tau_ext_hat")
-    admittance = b.add("admittance", JointAdmittance(Kn, AdmittanceConfig(
-        form=first.admittance.form,
-        **{g: _side_by_side([getattr(c.admittance, g) for c in members], n)
-           for g in ("M_d", "C_d", "K_d")}), sample_period=h, discrete_time=True))
+    admittance = b.add("admittance", EnsembleJointAdmittance(
+        n, [c.admittance for c in members], sample_period=h, discrete_time=True))
     for name in ("q_d", "v_d", "a_d", "tau_ext_hat"):
         b.builder.Connect(b.wires[name], admittance.GetInputPort(name))
     for name in ("q_r", "v_r", "a_r"):
