@@ -46,8 +46,9 @@ class EnsembleNNController(LeafSystem):
     [3K] (‖Ŵ_D‖, ‖Ŵ_C‖, ‖Ŵ_G‖ per member) and with direct output
     ``tau_held``.
 
-    Discrete state: the sample [s_k (K, 5n), t_k], the weights
-    [F_k, Ŵ_k] (2 K n (2nm + m)), τ_k and e_v at s_k.
+    Discrete state: the sample [s_k (K, 5n), t_k], the weights and the
+    regressor [Ŵ_k, r_k] ((K n + K)(2nm + m)), τ_k and e_v at s_k (which
+    with r_k give the forcing F_k).
     """
 
     def __init__(self, n: int, configs: list[AdaptiveNNConfig],
@@ -117,12 +118,12 @@ class EnsembleNNController(LeafSystem):
             ("q_r", Kn), ("v_r", Kn), ("a_r", Kn), ("x", 2 * Kn), ("tau_ext_hat", Kn),
             ("xi", Kn))}
         self._sample_index = self.DeclareDiscreteState(5 * Kn + 1)
-        self._weights_index = self.DeclareDiscreteState(2 * Kn * self._width)
+        self._weights_index = self.DeclareDiscreteState((Kn + K) * self._width)
         self._tau_index = self.DeclareDiscreteState(Kn)
         self._e_v_index = self.DeclareDiscreteState(Kn)
         self.DeclarePeriodicDiscreteUpdateEvent(self._h, 0.0, self._update)
         state_tickets = {self.discrete_state_ticket(i) for i in (
-            self._sample_index, self._weights_index)} | {self.time_ticket()}
+            self._sample_index, self._weights_index, self._e_v_index)} | {self.time_ticket()}
         self._weights_cache = self._cache("weights at the context's time",
                                           self._propagated_weights, state_tickets)
         law_tickets = state_tickets | {self.input_port_ticket(p.get_index())
@@ -197,14 +198,17 @@ class EnsembleNNController(LeafSystem):
         return self._law(context, self._read_signals(context))
 
     def _propagated_weights(self, context) -> np.ndarray:
-        """Ŵ_row (K, n, 2nm + m) at the context's time from [F_k, Ŵ_k, t_k]."""
+        """Ŵ_row (K, n, 2nm + m) at the context's time from Ŵ_k, t_k and
+        the forcing F_k = (Θ e_v) ⊗ r of the sample's e_v and r."""
         K, n, W = self._K, self._n, self._width
         held = context.get_discrete_state(self._weights_index).value()
-        forcing = held[:K * n * W].reshape(K, n, W)
-        w = held[K * n * W:].reshape(K, n, W)
+        w = held[:K * n * W].reshape(K, n, W)
         dt = context.get_time() - context.get_discrete_state(self._sample_index).value()[-1]
         if dt == 0.0:
             return w
+        e_v = context.get_discrete_state(self._e_v_index).value().reshape(K, n)
+        forcing = self._theta_row * e_v[:, :, None]
+        forcing *= held[K * n * W:].reshape(K, 1, W)
         decay, gain = (self._coefficients_h if abs(dt - self._h) <= 1e-9 * self._h
                        else self._coefficients(dt))
         w_now = decay * w
@@ -220,16 +224,14 @@ class EnsembleNNController(LeafSystem):
         output.SetFromVector(context.get_discrete_state(self._tau_index).value())
 
     def _write(self, context, sample, weights, tau_out, e_v_out) -> None:
-        """The sampling event's new state: s_k and t_k, [F_k, Ŵ_k], τ_k, e_v."""
+        """The sampling event's new state: s_k and t_k, [Ŵ_k, r_k], τ_k, e_v."""
         K, n = self._K, self._n
         signals, tau, e_v, r, w = self._present_cache.Eval(context)
         sample[:-1] = signals.reshape(-1)
         sample[-1] = context.get_time()
         size = K * n * self._width
-        forcing = weights[:size].reshape(K, n, self._width)
-        np.multiply(self._theta_row, e_v[:, :, None], out=forcing)
-        forcing *= r[:, None, :]
-        weights[size:] = w.reshape(-1)
+        weights[:size] = w.reshape(-1)
+        weights[size:] = r.reshape(-1)
         tau_out[:] = tau.reshape(-1)
         e_v_out[:] = e_v.reshape(-1)
 
@@ -240,7 +242,7 @@ class EnsembleNNController(LeafSystem):
                     state.get_mutable_value(self._e_v_index))
 
     def initialize_sample(self, context) -> None:
-        """s_k, τ_k and the weights' forcing from this context's inputs, as
+        """s_k, τ_k, e_v and r_k from this context's inputs, as
         the sampling event at its time does (ControllerBase.initialize_sample)."""
         state = context.get_discrete_state()
         sample, weights = state.get_value(self._sample_index).copy(), \

@@ -28,6 +28,8 @@ class EnsembleLinearStateTorque(LeafSystem):
         self._t_on = np.array([c.t_on for c in configs])
         self._t_off = np.array([c.t_off for c in configs])
         self._zeros = np.zeros(self._K * n)
+        # Before the first window opens and after the last one closes.
+        self._first, self._last = float(self._t_on.min()), float(self._t_off.max())
         self._x = self.DeclareVectorInputPort("x", 2 * self._K * n)
         self.DeclareVectorOutputPort(
             "tau_ext", self._K * n, self._calc,
@@ -39,7 +41,11 @@ class EnsembleLinearStateTorque(LeafSystem):
         return (self._t_on <= t) & (t < self._t_off)
 
     def _calc(self, context, output) -> None:
-        active = self.acts_at(context.get_time())
+        t = context.get_time()
+        if not self._first <= t < self._last:
+            output.SetFromVector(self._zeros)
+            return
+        active = self.acts_at(t)
         if not active.any():
             output.SetFromVector(self._zeros)
             return
