@@ -219,6 +219,35 @@ def test_batched_external_torque_equals_three_single_sources():
             np.testing.assert_array_equal(_members_of(tau, k), s.get_output_port().Eval(c))
 
 
+@pytest.mark.parametrize("chunk", [2, 8])
+def test_batched_admittance_equals_three_single_admittances(chunk):
+    from drake_admittance.ensemble.admittance import EnsembleJointAdmittance
+    from drake_admittance.systems.admittance import AdmittanceConfig, JointAdmittance
+
+    configs = [AdmittanceConfig(M_d=[5.0 + k], C_d=[10.0 - 2.0 * k], K_d=[20.0 + 7.0 * k])
+               for k in range(3)]
+    singles = [JointAdmittance(N, c, sample_period=H, discrete_time=True) for c in configs]
+    batched = EnsembleJointAdmittance(N, configs, sample_period=H, discrete_time=True,
+                                      chunk=chunk)
+    context = batched.CreateDefaultContext()
+    contexts = [s.CreateDefaultContext() for s in singles]
+    rng = np.random.default_rng(4)
+    for _ in range(5):
+        for name in ("q_d", "v_d", "a_d", "tau_ext_hat"):
+            value = rng.uniform(-1, 1, 3 * N)
+            batched.GetInputPort(name).FixValue(context, value)
+            for k, (s, c) in enumerate(zip(singles, contexts, strict=True)):
+                s.GetInputPort(name).FixValue(c, _members_of(value, k))
+        for name in ("q_r", "v_r", "a_r"):
+            out = batched.GetOutputPort(name).Eval(context)
+            for k, (s, c) in enumerate(zip(singles, contexts, strict=True)):
+                np.testing.assert_array_equal(_members_of(out, k), s.GetOutputPort(name).Eval(c))
+        _update(batched, context)
+        for s, c in zip(singles, contexts, strict=True):
+            _update(s, c)
+    assert np.abs(batched.GetOutputPort("a_r").Eval(context)).max() > 0
+
+
 def _study_members(K):
     from drake_admittance.experiment.scenario import load_scenario, shipped_scenario_file
 

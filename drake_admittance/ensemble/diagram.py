@@ -16,8 +16,8 @@ member-major (entry k n + i is joint i of member k):
 - the shipped C++ blocks at width K n with the members' parameters side
   by side: the trajectory (``SinusoidTrajectory``), the saturation and the
   gravity compensation (``InverseDynamics`` on the ensemble's nominal
-  plant); the discrete-time joint admittance, one single run's
-  ``JointAdmittance`` per member (:class:`EnsembleJointAdmittance`).
+  plant); the discrete-time joint admittance, a single run's
+  ``JointAdmittance`` per chunk of members (:class:`EnsembleJointAdmittance`).
 
 This is the prototype of issue "Ensembles": free space, study mode, the
 ``baxter_admittance`` structure; :func:`check_members` says what else it
@@ -42,7 +42,7 @@ from pydrake.systems.primitives import (
 from drake_admittance.common.validation import per_joint
 from drake_admittance.controllers.adaptive_nn import AdaptiveNNConfig
 from drake_admittance.diagram.signals import logged_wires
-from drake_admittance.ensemble.admittance import EnsembleJointAdmittance
+from drake_admittance.ensemble.admittance import EnsembleJointAdmittance, side_by_side
 from drake_admittance.ensemble.controller import EnsembleNNController
 from drake_admittance.ensemble.external_torque import EnsembleLinearStateTorque
 from drake_admittance.ensemble.nominal import EnsembleNominalModel, member_instances
@@ -152,17 +152,12 @@ def check_members(members: list) -> None:
                              "trajectory terms, external torque on/off)")
 
 
-def _side_by_side(values: list[list[float]], n: int) -> list[float]:
-    """The members' per-joint values, member-major (K n entries)."""
-    return np.concatenate([per_joint(v, n) for v in values]).tolist()
-
-
 def _trajectory(members, n: int) -> TrajectoryConfig:
-    terms = [SinusoidTerm(**{name: _side_by_side(
+    terms = [SinusoidTerm(**{name: side_by_side(
         [getattr(c.trajectory.terms[j], name) for c in members], n)
         for name in ("amplitude", "frequency", "phase")})
         for j in range(len(members[0].trajectory.terms))]
-    return TrajectoryConfig(offset=_side_by_side([c.trajectory.offset for c in members], n),
+    return TrajectoryConfig(offset=side_by_side([c.trajectory.offset for c in members], n),
                             terms=terms)
 
 
@@ -220,8 +215,8 @@ def build_ensemble(members: list) -> EnsembleHandles:
     b.wires["weights_norm"] = controller.GetOutputPort("weights_norm")
     saturation = add_saturation(b.builder, Kn, SaturationConfig(
         enabled=first.saturation.enabled,
-        tau_min=_side_by_side([c.saturation.tau_min for c in members], n),
-        tau_max=_side_by_side([c.saturation.tau_max for c in members], n)))
+        tau_min=side_by_side([c.saturation.tau_min for c in members], n),
+        tau_max=side_by_side([c.saturation.tau_max for c in members], n)))
     b.builder.Connect(b.wires["tau_cmd"], saturation.tau_input)
     tau_applied = saturation.tau_sat_output
     if first.gravity_compensation:
