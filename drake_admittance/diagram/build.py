@@ -64,6 +64,7 @@ from drake_admittance.controllers.computed_torque import (
 )
 from drake_admittance.controllers.pd_gravity import PdGravityConfig, PdGravityController
 from drake_admittance.diagram.config_checks import validate_diagram_config
+from drake_admittance.diagram.realism import add_joint_friction
 from drake_admittance.diagram.signals import logged_wires
 from drake_admittance.plant.contact_force import RobotContactForce
 from drake_admittance.plant.nominal_model import NominalModel
@@ -274,6 +275,7 @@ def build_diagram(config: DiagramConfig, custom: dict[str, LeafSystem] | None = 
     x0 = _initial_state(config, b)
     _add_trajectory(b)
     _add_external_torque(b)
+    add_joint_friction(b, x0)
     controller = _add_controller(b)
     _add_actuation(b)
     estimate_is_held = _add_observer(b)

@@ -51,6 +51,7 @@ from drake_admittance.common.validation import (
     require_nonnegative,
     require_positive,
 )
+from drake_admittance.friction.joint_friction import JointFrictionConfig
 
 
 @dataclass(frozen=True)
@@ -191,6 +192,12 @@ class PlantConfig:
     # Drake's hardware simulations use; a different contact model (see
     # add_robot_plant and docs/study_mode.md).
     time_step: float = 0.0
+    # None: no joint friction besides the model file's viscous damping.
+    # Else a friction law applied to the joints through the plant's
+    # applied-generalized-force input (see friction.joint_friction; wired by
+    # diagram.build). Ignored in nominal_plant (the observer's model of it is
+    # observer.friction).
+    joint_friction: JointFrictionConfig | None = None
 
     def check(self, n: int, where: str) -> None:
         require_nonnegative(self.payload_mass, f"{where}.payload_mass")

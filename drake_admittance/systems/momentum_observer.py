@@ -12,6 +12,7 @@ from drake_admittance.common.validation import (
     require_nonnegative,
     require_positive,
 )
+from drake_admittance.friction.joint_friction import FrictionLaw, JointFrictionConfig
 from drake_admittance.plant.nominal_model import NominalModel
 
 CORIOLIS_TRANSPOSE = ("central_difference", "sample_difference")
@@ -36,6 +37,10 @@ class MomentumObserverConfig:
     # the sampled observer only, "sample_difference" (the mass matrices of
     # successive samples: one per period; see MomentumObserver).
     coriolis_transpose: str = "central_difference"
+    # None: no friction model besides the above. Else the observer's model
+    # of the robot's joint friction, added to τ_fric: the same laws as
+    # plant.joint_friction (its ``scale`` models an identification error).
+    friction: JointFrictionConfig | None = None
 
     def check(self, n: int, where: str) -> None:
         require_positive(per_joint(self.K_p, n, f"{where}.K_p"), f"{where}.K_p")
@@ -48,7 +53,8 @@ class MomentumObserver(LeafSystem):
     """Estimates the external torque from the generalized momentum p = D(q) q̇.
 
     Equations (18)–(24) of the paper, with friction τ_fric = B q̇ (+ optional
-    smoothed Coulomb friction) from the nominal model::
+    smoothed Coulomb friction, + an optional friction law of
+    ``friction.joint_friction``) from the nominal model::
 
         p       = D(q) q̇                                              (18)
         dp̂/dt   = τ_a + Cᵀ(q, q̇) q̇ − G(q) − τ_fric + r,              (23)
@@ -123,6 +129,7 @@ class MomentumObserver(LeafSystem):
         self._tau_c = per_joint(config.coulomb_friction, n)
         self._v_c = float(config.coulomb_velocity_scale)
         self._has_coulomb = bool(np.any(self._tau_c > 0))
+        self._law = FrictionLaw(config.friction, n) if config.friction is not None else None
         self._n = n
         self._sample_difference = config.coriolis_transpose == "sample_difference"
         self._x = self.DeclareVectorInputPort("x", 2 * n)
@@ -183,6 +190,8 @@ class MomentumObserver(LeafSystem):
         tau = self._model.damping * v
         if self._has_coulomb:
             tau = tau + self._coulomb(v)
+        if self._law is not None:
+            tau = tau + self._law(v)
         return tau
 
     def _coulomb(self, v: np.ndarray) -> np.ndarray:
@@ -213,6 +222,8 @@ class MomentumObserver(LeafSystem):
                     x, previous[self._D_start:].reshape(n, n), dt)
                 if self._has_coulomb:
                     g -= self._coulomb(x[n:])
+                if self._law is not None:
+                    g -= self._law(x[n:])
             else:
                 p, g = self._momentum_and_model_terms(x)
                 D = self._model.mass_matrix(x[:n])
