@@ -6,7 +6,13 @@ import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Adder, Demultiplexer, LinearSystem
 
-from drake_admittance.common.validation import choices, per_joint, require_positive
+from drake_admittance.common.validation import (
+    choices,
+    per_joint,
+    require_nonnegative,
+    require_positive,
+)
+from drake_admittance.systems.dead_band import dead_band_system
 
 ADMITTANCE_FORMS = ("MCK", "CK", "K")
 
@@ -28,8 +34,13 @@ class AdmittanceConfig:
     C_d: list[float] = field(default_factory=lambda: [10.0])  # [N·m·s/rad]
     # Desired stiffness per joint.
     K_d: list[float] = field(default_factory=lambda: [20.0])  # [N·m/rad]
+    # Dead band on τ̂_ext before the model, per joint [N·m]: the model is fed
+    # sign(τ̂) max(|τ̂| − d, 0), continuous (systems.dead_band). 0: none.
+    dead_band: list[float] = field(default_factory=lambda: [0.0])
 
     def check(self, n: int, where: str) -> None:
+        require_nonnegative(per_joint(self.dead_band, n, f"{where}.dead_band"),
+                            f"{where}.dead_band")
         # The gains a form uses must be > 0; the others only need n entries.
         used = {"MCK": ("M_d", "C_d", "K_d"), "CK": ("C_d", "K_d"), "K": ("K_d",)}[self.form]
         for name in ("M_d", "C_d", "K_d"):
@@ -85,6 +96,9 @@ class JointAdmittance(Diagram):
     its next state. Its state starts at zero, which is the closed form's
     zero start with τ̂(0) = 0 (the observer starts at a zero estimate).
 
+    With a ``dead_band`` d > 0 the model is fed sign(τ̂) max(|τ̂| − d, 0)
+    (subsystem ``dead_band``, Drake's SymbolicVectorSystem) instead of τ̂.
+
     Ports (n joints): inputs ``q_d`` [n, rad], ``v_d`` [n, rad/s], ``a_d``
     [n, rad/s²], ``tau_ext_hat`` [n, N·m]; outputs ``q_r`` [n, rad], ``v_r``
     [n, rad/s], ``a_r`` [n, rad/s²].
@@ -120,7 +134,13 @@ class JointAdmittance(Diagram):
         adders = [builder.AddNamedSystem(f"sum_{r}", Adder(2, n)) for _, r in pairs]
         for adder, (desired, _) in zip(adders, pairs, strict=True):
             builder.ExportInput(adder.get_input_port(0), desired)
-        builder.ExportInput(model.get_input_port(), "tau_ext_hat")
+        dead_band = per_joint(config.dead_band, n)
+        if np.any(dead_band > 0):
+            band = builder.AddNamedSystem("dead_band", dead_band_system(dead_band))
+            builder.Connect(band.get_output_port(), model.get_input_port())
+            builder.ExportInput(band.get_input_port(), "tau_ext_hat")
+        else:
+            builder.ExportInput(model.get_input_port(), "tau_ext_hat")
         for k, (adder, (_, reference)) in enumerate(zip(adders, pairs, strict=True)):
             builder.Connect(split.get_output_port(k), adder.get_input_port(1))
             builder.ExportOutput(adder.get_output_port(), reference)

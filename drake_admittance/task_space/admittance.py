@@ -54,8 +54,14 @@ from pydrake.systems.primitives import (
     Multiplexer,
 )
 
-from drake_admittance.common.validation import choices, per_joint, require_positive
+from drake_admittance.common.validation import (
+    choices,
+    per_joint,
+    require_nonnegative,
+    require_positive,
+)
 from drake_admittance.systems.admittance import sampled_state_space, state_space
+from drake_admittance.systems.dead_band import dead_band_system
 from drake_admittance.systems.trajectory import SinusoidTrajectory, TrajectoryConfig
 from drake_admittance.task_space.wrench_estimate import (
     WRENCH_KINDS,
@@ -125,6 +131,10 @@ class TaskSpaceAdmittanceConfig:
     # entries each). None: x_d = φ(q_d). The orientation and the null-space
     # posture still come from q_d; start it at φ(q_d(0)) to avoid a jump.
     position_trajectory: TrajectoryConfig | None = None
+    # Dead band on the wrench estimate f̂ before eq. (8), per wrench axis
+    # (1, or 3 with wrench translational, 6 with full) [N, then N·m]: the
+    # model is fed sign(f̂) max(|f̂| − d, 0) (systems.dead_band). 0: none.
+    dead_band: list[float] = field(default_factory=lambda: [0.0])
 
     # The position trajectory is per world axis, not per joint.
     SIZES = {"position_trajectory": 3}
@@ -141,6 +151,9 @@ class TaskSpaceAdmittanceConfig:
             value = getattr(self, name)
             if not value > 0:
                 raise ValueError(f"{where}.{name}: must be > 0, got {value}")
+        axes = 3 if self.wrench == "translational" else 6
+        require_nonnegative(per_joint(self.dead_band, axes, f"{where}.dead_band"),
+                            f"{where}.dead_band")
         for name in ("max_damping", "joint_centering_gain"):
             value = getattr(self, name)
             if not value >= 0:
@@ -697,7 +710,13 @@ def make_task_space_admittance(plant: MultibodyPlant, frame_name: str,
         builder.ConnectInput(name, joint_motion.get_input_port(i))
     builder.ExportInput(wrench.GetInputPort("tau_ext_hat"), "tau_ext_hat")
     builder.ExportInput(wrench.GetInputPort("x"), "x")
-    builder.Connect(wrench.GetOutputPort("f_hat"), admittance.GetInputPort("f_hat"))
+    dead_band = per_joint(config.dead_band, 3 if config.wrench == "translational" else 6)
+    if np.any(dead_band > 0):
+        band = builder.AddNamedSystem("dead_band", dead_band_system(dead_band))
+        builder.Connect(wrench.GetOutputPort("f_hat"), band.get_input_port())
+        builder.Connect(band.get_output_port(), admittance.GetInputPort("f_hat"))
+    else:
+        builder.Connect(wrench.GetOutputPort("f_hat"), admittance.GetInputPort("f_hat"))
     builder.Connect(pose.GetOutputPort("motion"), split.get_input_port())
     for i, name in enumerate(("x_d", "xdot_d", "xddot_d")):
         builder.Connect(split.get_output_port(i), admittance.GetInputPort(name))
