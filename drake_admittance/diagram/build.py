@@ -64,7 +64,13 @@ from drake_admittance.controllers.computed_torque import (
 )
 from drake_admittance.controllers.pd_gravity import PdGravityConfig, PdGravityController
 from drake_admittance.diagram.config_checks import validate_diagram_config
-from drake_admittance.diagram.realism import add_joint_friction
+from drake_admittance.diagram.realism import (
+    add_actuation_delay,
+    add_joint_friction,
+    add_position_sensors,
+    add_torque_sensor,
+    initialize_sensors,
+)
 from drake_admittance.diagram.signals import logged_wires
 from drake_admittance.plant.contact_force import RobotContactForce
 from drake_admittance.plant.nominal_model import NominalModel
@@ -76,6 +82,7 @@ from drake_admittance.plant.robot_plant import (
     joint_position_limits,
     make_nominal_plant,
 )
+from drake_admittance.sensors.config import SensorsConfig
 from drake_admittance.systems.admittance import AdmittanceConfig, JointAdmittance
 from drake_admittance.systems.external_torque import ExternalTorqueConfig, ExternalTorqueSource
 from drake_admittance.systems.gravity_compensation import GravityCompensation
@@ -157,6 +164,11 @@ class DiagramConfig:
     # τ. Zero: the controller acts in continuous time. The networks' weights
     # and every other controller state stay continuous states either way.
     control_period: float = 0.0
+    # None (the default): the controller side reads the true state and
+    # torque, and the plant applies the torque at once. Else the measured
+    # signals of a real arm's sensors and an actuation delay (see
+    # sensors.config and diagram.realism); needs control_period > 0.
+    sensors: SensorsConfig | None = None
 
     def validate(self) -> None:
         """Checks every field of the configuration once (finiteness, choices,
@@ -180,6 +192,9 @@ class DiagramHandles:
     # (``x``, ``q_d``, …; see ``signals.logged_wires``).
     loggers: dict[str, VectorLogSink]
     x0: np.ndarray
+    # The measured signals the controller side reads instead of the wire
+    # of the same name ("x", "tau_applied"), with sensors.
+    measured: dict[str, OutputPort] = field(default_factory=dict)
 
     @property
     def n(self) -> int:
@@ -191,9 +206,14 @@ class DiagramHandles:
         plant.SetPositionsAndVelocities(
             plant.GetMyMutableContextFromRoot(context), self.x0
         )
+        initialize_sensors(self, context)
         observer = self.systems.get("observer")
         if isinstance(observer, MomentumObserver):
-            observer.set_initial_momentum(observer.GetMyMutableContextFromRoot(context), self.x0)
+            x0 = self.x0
+            if "x" in self.measured:
+                port = self.measured["x"]
+                x0 = port.Eval(port.get_system().GetMyContextFromRoot(context))
+            observer.set_initial_momentum(observer.GetMyMutableContextFromRoot(context), x0)
         gravity = self.systems.get("gravity_compensation")
         if gravity is not None:
             gravity.initialize_sample(gravity.GetMyMutableContextFromRoot(context))
@@ -220,6 +240,9 @@ class _Builder:
     limits: tuple[np.ndarray, np.ndarray]
     systems: dict[str, System] = field(default_factory=dict)
     wires: dict[str, OutputPort] = field(default_factory=dict)
+    # Measured signals that replace a wire at the controller side's inputs
+    # (see diagram.realism).
+    measured: dict[str, OutputPort] = field(default_factory=dict)
 
     @property
     def n(self) -> int:
@@ -256,7 +279,8 @@ class _Builder:
         wire's name), if the system declares that input."""
         port = port or wire
         if system.HasInputPort(port):
-            self.builder.Connect(self.wires[wire], system.GetInputPort(port))
+            self.builder.Connect(self.measured.get(wire, self.wires[wire]),
+                                 system.GetInputPort(port))
 
 
 def build_diagram(config: DiagramConfig, custom: dict[str, LeafSystem] | None = None
@@ -276,6 +300,7 @@ def build_diagram(config: DiagramConfig, custom: dict[str, LeafSystem] | None = 
     _add_trajectory(b)
     _add_external_torque(b)
     add_joint_friction(b, x0)
+    add_position_sensors(b)
     controller = _add_controller(b)
     _add_actuation(b)
     estimate_is_held = _add_observer(b)
@@ -287,7 +312,7 @@ def build_diagram(config: DiagramConfig, custom: dict[str, LeafSystem] | None = 
     diagram.set_name("admittance_control")
     _check_clearance(b, diagram, x0)
     return DiagramHandles(diagram=diagram, config=config, plant=b.plant, nominal=b.nominal,
-                          systems=b.systems, loggers=loggers, x0=x0)
+                          systems=b.systems, loggers=loggers, x0=x0, measured=b.measured)
 
 
 def _check_config(config: DiagramConfig, custom: dict[str, LeafSystem]) -> None:
@@ -379,11 +404,13 @@ def _add_actuation(b: _Builder) -> None:
         gravity = b.add("gravity_compensation", GravityCompensation(
             b.nominal, sample_period=0.0 if b.direct else b.config.control_period))
         b.builder.Connect(tau_applied, gravity.GetInputPort("tau"))
-        b.builder.Connect(b.wires["x"], gravity.GetInputPort("x"))
+        b.builder.Connect(b.measured.get("x", b.wires["x"]), gravity.GetInputPort("x"))
         tau_applied = gravity.GetOutputPort("tau_applied")
+    tau_applied = add_actuation_delay(b, tau_applied)
     b.wires["tau_applied"] = tau_applied
     b.builder.Connect(tau_applied, b.plant.plant.get_actuation_input_port(
         b.plant.model_instance))
+    add_torque_sensor(b)
 
 
 def _add_observer(b: _Builder) -> bool:

@@ -24,6 +24,13 @@ def validate_diagram_config(config) -> None:
     if not config.control_period >= 0:
         raise ValueError(f"control_period: must be >= 0, got {config.control_period}")
     _check_weight_update(config)
+    sensors = getattr(config, "sensors", None)
+    if sensors is not None and not config.control_period > 0:
+        where = "sensors.delay_periods" if sensors.delay_periods > 0 else "sensors"
+        raise ValueError(
+            f"{where}: the sensor models and the delay sample at the control period, so they "
+            f"need a sampled controller (control_period > 0), got control_period = "
+            f"{config.control_period:g}")
     observer = config.observer
     if getattr(observer, "coriolis_transpose", "") == "sample_difference" \
             and not config.control_period > 0:
