@@ -104,7 +104,8 @@ def _label(items: list[Results], r: Results, what: str) -> str:
 
 
 def plot_joint_tracking(results, joints=None) -> Figure:
-    """q of each run against its reference q_r; q_d where it differs."""
+    """q of each run against its reference q_r; q_d where it differs, and
+    the measured q (sensors) where it differs from the true one."""
     items = _as_list(results)
     joints = _joints(items, joints)
     fig, axes = _grid(len(joints), "Joint tracking")
@@ -117,6 +118,10 @@ def plot_joint_tracking(results, joints=None) -> Figure:
                 ax.plot(r.t, r.q_r[:, j], color=_style(i)["color"], linestyle="--",
                         linewidth=1.0, label=_label(items, r, "q_r"))
             ax.plot(r.t, r.q[:, j], **_style(i), label=_label(items, r, "q"))
+            if r.q_measured is not None and np.max(
+                    np.abs(r.q_measured[:, j] - r.q[:, j])) > 1e-12:
+                ax.plot(r.t, r.q_measured[:, j], color=_style(i)["color"], linestyle="-.",
+                        linewidth=0.8, label=_label(items, r, "q measured"))
         ax.set_ylabel(f"{first.joint_names[j]} [rad]")
     return _finish(fig, axes)
 

@@ -69,6 +69,10 @@ class Results:
     q_r: np.ndarray | None = None
     tau_cmd: np.ndarray | None = None
     tau_applied: np.ndarray | None = None
+    q_measured: np.ndarray | None = None
+    v_measured: np.ndarray | None = None
+    tau_measured: np.ndarray | None = None
+    tau_sent: np.ndarray | None = None
     tau_ext: np.ndarray | None = None
     tau_ext_hat: np.ndarray | None = None
     xi: np.ndarray | None = None
