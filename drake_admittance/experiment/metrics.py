@@ -64,6 +64,31 @@ def observer_error(tau_ext_hat: np.ndarray, tau_ext: np.ndarray) -> dict[str, np
     return {"rms": rms(e), "max_abs": max_abs(e)}
 
 
+def pulse_metrics(t: np.ndarray, tau_ext: np.ndarray, tau_ext_hat: np.ndarray,
+                  deviation: np.ndarray) -> dict | None:
+    """How an external torque episode is seen, on the joint j with the
+    largest true |τ_ext| (None without one): the true peak, the estimate's
+    peak while the true torque is above half its peak (the "on" samples),
+    their ratio, the rise delay (the first time τ̂_j reaches half the true
+    peak, with its sign, after τ_ext_j does; None if it never does) and
+    the admittance's deflection max |q_r − q_d| on j over the on samples."""
+    peaks = max_abs(tau_ext)
+    j = int(np.argmax(peaks))
+    peak = float(peaks[j])
+    if not peak > 1e-9:
+        return None
+    true_j = tau_ext[:, j]
+    on = np.abs(true_j) >= 0.5 * peak
+    first = int(np.argmax(on))
+    sign = np.sign(true_j[first])
+    risen = (sign * tau_ext_hat[:, j] >= 0.5 * peak) & (np.arange(t.size) >= first)
+    delay = float(t[int(np.argmax(risen))] - t[first]) if risen.any() else None
+    estimate = float(np.max(np.abs(tau_ext_hat[on, j])))
+    return {"joint": j, "peak_true": peak, "peak_estimate": estimate,
+            "estimate_ratio": estimate / peak, "rise_delay": delay,
+            "deflection": float(np.max(np.abs(deviation[on, j])))}
+
+
 def peak_torque(tau: np.ndarray) -> dict[str, np.ndarray | float]:
     """Peak |τ| per joint and peak Euclidean norm ‖τ‖ over time [N·m]."""
     tau = np.asarray(tau, dtype=float)
@@ -199,6 +224,7 @@ def compute_metrics(
     block is disabled (then it is the fraction of time the unconstrained
     command would be clipped).
 
+    With a non-zero external torque: ``pulse`` (:func:`pulse_metrics`).
     With a ``contact_force`` signal: ``contact_force`` (peak ‖f‖ and per
     axis; with ``contact_stiffness`` also the episodes and steady
     penetration of :func:`contact_metrics`); with ``wall_normal`` as well:
@@ -232,6 +258,9 @@ def compute_metrics(
         "observer_error": observer_error(s("tau_ext_hat"), s("tau_ext")),
         "external_torque": peak_torque(s("tau_ext")),
     }
+    pulse = pulse_metrics(t[mask], s("tau_ext"), s("tau_ext_hat"), s("q_r") - s("q_d"))
+    if pulse is not None:
+        out["pulse"] = pulse
     if "p_ee" in signals and "p_ee_d" in signals:
         out["ee_error"] = error_range(s("p_ee"), s("p_ee_d"))
     if "contact_force" in signals:
