@@ -62,9 +62,21 @@ def test_encoders_quantize_the_measured_positions_in_steps_of_a_tick():
     np.testing.assert_array_equal(log.signals["v_measured"], log.signals["v"])
 
 
-@pytest.mark.parametrize("periods", [1, 3])
-def test_delay_shifts_the_applied_torque_by_exactly_n_periods(periods):
-    _, log = _run(f"{{delay_periods: {periods}}}", final_time=0.1)
+def _run_continuous_plant(sensors, final_time):
+    text = (f"{{final_time: {final_time}, transient: 0.0, log_period: {H}, "
+            f"external_torque: null, sensors: {sensors}}}")
+    _, scenario = load_scenario("baxter_admittance", None, text)
+    return None, simulate(build(scenario), final_time=final_time,
+                          simulator_config=scenario.simulator)
+
+
+@pytest.mark.parametrize("periods, plant", [(1, "discrete"), (3, "discrete"),
+                                            (2, "continuous")])
+def test_delay_shifts_the_applied_torque_by_exactly_n_periods(periods, plant):
+    """On the discrete plant of study mode and on the continuous one under
+    the sampled controller."""
+    run = _run if plant == "discrete" else _run_continuous_plant
+    _, log = run(f"{{delay_periods: {periods}}}", final_time=0.05 if periods == 2 else 0.1)
     sent, applied = log.signals["tau_sent"], log.signals["tau_applied"]
     np.testing.assert_array_equal(applied[periods:], sent[:-periods])
     # and not by one period less or more.
