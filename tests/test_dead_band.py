@@ -78,3 +78,18 @@ def test_task_space_dead_band_on_the_wrench_estimate():
     log = simulate(handles, final_time=scenario.final_time, simulator_config=scenario.simulator)
     # A band wider than any estimate: x_r stays x_d.
     np.testing.assert_allclose(log.signals["x_r"], log.signals["x_d"], atol=1e-9)
+
+
+def test_dead_band_runs_on_the_continuous_plant():
+    """baxter_admittance on its continuous plant, 0.05 s: a band wider than
+    any estimate keeps q_r = q_d exactly."""
+    from drake_admittance.diagram.simulate import simulate
+    from drake_admittance.experiment.run import build
+    from drake_admittance.experiment.scenario import load_scenario
+    _, scenario = load_scenario("baxter_admittance", None,
+                                "{final_time: 0.05, transient: 0.0, "
+                                "admittance: {dead_band: [100.0]}}")
+    log = simulate(build(scenario), final_time=scenario.final_time,
+                   simulator_config=scenario.simulator)
+    assert log.num_steps > 0
+    np.testing.assert_array_equal(log.signals["q_r"], log.signals["q_d"])

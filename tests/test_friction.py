@@ -169,3 +169,27 @@ def test_matched_friction_model_removes_the_false_estimate():
     assert unmodelled[0] >= 2.0, unmodelled
     assert matched.max() <= 2.0 * frictionless.max(), (matched, frictionless)
     assert frictionless.max() < 0.05
+
+
+def test_friction_on_the_continuous_plant_decelerates_a_coasting_arm():
+    """The planar arm coasting at 0.4 rad/s with no command (PD gains zero,
+    no gravity in its horizontal plane), 0.2 s on the continuous plant
+    under the error-controlled integrator: each joint loses velocity as
+    M q̈ = −τ_f, against a free arm that keeps coasting."""
+    from drake_admittance.controllers.pd_gravity import PdGravityConfig
+    config = DiagramConfig()
+    config.plant.robot = "planar"
+    config.controller = PdGravityConfig(kp=[0.0], kd=[0.0])
+    config.observer = MomentumObserverConfig()
+    config.v0 = [0.4, 0.0]
+    final = {}
+    for name, law in (("free", None), ("friction", JointFrictionConfig(coulomb=[0.05]))):
+        config.plant.joint_friction = law
+        handles = build_diagram(config)
+        log = simulate(handles, final_time=0.2)
+        final[name] = log.signals["v"][-1]
+    # The free arm turns rigidly at 0.4 rad/s. Coulomb 0.05 N·m on joint 1
+    # against its inertia M_11 = 0.305 kg·m² takes 0.05·0.2/0.305 = 0.033
+    # rad/s in 0.2 s (measured 0.0333; joint 2, dragged along, takes part).
+    np.testing.assert_allclose(final["free"], [0.4, 0.0], atol=1e-9)
+    assert 0.028 < final["free"][0] - final["friction"][0] < 0.038, final

@@ -42,8 +42,10 @@ def add_joint_friction(b, x0: np.ndarray) -> None:
     """With ``plant.joint_friction``: the friction law (a SymbolicVectorSystem
     of the plant state x, see ``friction.joint_friction``) added to the
     applied external torque at the plant's applied-generalized-force input.
-    ``b`` is the diagram under construction (``build._Builder``); the
-    applied torque's PassThrough already drives that input."""
+    ``b`` is the diagram under construction (``build._Builder``), with every
+    other system added (whether they have continuous states decides the
+    friction system's form); the applied torque's PassThrough already
+    drives that input."""
     config = b.config.plant.joint_friction
     if config is None:
         return
@@ -53,7 +55,8 @@ def add_joint_friction(b, x0: np.ndarray) -> None:
     force_input = plant.get_applied_generalized_force_input_port()
     applied = b.plant.applied_torque_input.get_system().get_output_port()
     b.builder.Disconnect(applied, force_input)
-    friction = b.add("joint_friction", friction_system(config, b.n))
+    continuous = any(system.num_continuous_states() > 0 for system in b.builder.GetSystems())
+    friction = b.add("joint_friction", friction_system(config, b.n, continuous))
     b.builder.Connect(b.wires["x"], friction.get_input_port())
     total = b.builder.AddNamedSystem("generalized_force", Adder(2, b.n))
     b.builder.Connect(applied, total.get_input_port(0))

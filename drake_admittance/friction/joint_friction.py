@@ -173,10 +173,22 @@ class FrictionLaw:
         return out
 
 
-def friction_system(config: JointFrictionConfig, n: int) -> SymbolicVectorSystem:
+def friction_system(config: JointFrictionConfig, n: int,
+                    continuous: bool = False) -> SymbolicVectorSystem:
     """Drake's SymbolicVectorSystem with input x = [q, q̇] [2n] and output
     −τ_f(q̇) [n, N·m], the generalized force friction applies to the joints
-    (no state; direct feedthrough)."""
+    (direct feedthrough).
+
+    Drake's SymbolicVectorSystem refuses to compute time derivatives
+    without a continuous state, which a diagram with continuous states asks
+    of every subsystem. For such a diagram (``continuous``) the system
+    carries one unused continuous state with zero derivative (it adds
+    nothing to the integrator's error estimate); else none."""
     x = [Variable(f"x{i}") for i in range(2 * n)]
     tau_f = FrictionLaw(config, n).symbolic(x[n:])
-    return SymbolicVectorSystem(input=x, output=[-t for t in tau_f])
+    output = [-t for t in tau_f]
+    if continuous:
+        unused = Variable("unused")
+        return SymbolicVectorSystem(state=[unused], input=x, dynamics=[0.0 * unused],
+                                    output=output)
+    return SymbolicVectorSystem(input=x, output=output)

@@ -97,7 +97,7 @@ class JointAdmittance(Diagram):
     zero start with τ̂(0) = 0 (the observer starts at a zero estimate).
 
     With a ``dead_band`` d > 0 the model is fed sign(τ̂) max(|τ̂| − d, 0)
-    (subsystem ``dead_band``, Drake's SymbolicVectorSystem) instead of τ̂.
+    (subsystem ``dead_band``, Drake's Saturation, Gain and Adder) instead of τ̂.
 
     Ports (n joints): inputs ``q_d`` [n, rad], ``v_d`` [n, rad/s], ``a_d``
     [n, rad/s²], ``tau_ext_hat`` [n, N·m]; outputs ``q_r`` [n, rad], ``v_r``
