@@ -1,6 +1,7 @@
 """The diagram steps of an imperfect robot (all opt-in): joint friction on
 the simulated plant, the sensors between the plant and the controller side,
-the actuation delay, and the dead band before the admittance.
+and the actuation delay. (The dead band before the admittance belongs to
+the admittance: ``systems.dead_band``.)
 
 :func:`add_joint_friction` feeds −τ_f(q̇) of ``plant.joint_friction`` into
 the plant's applied-generalized-force input, beside the applied external
