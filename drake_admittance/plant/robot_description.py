@@ -64,11 +64,8 @@ class RobotDescription:
     # Contact spheres added to the model's collision geometry.
     contact_spheres: list[ContactSphere] = field(default_factory=list)
 
-    def check(self, n: int, where: str) -> None:
-        # Everything that needs the model is checked by robot_spec.
-        from drake_admittance.plant.robot_model import robot_spec
-
-        robot_spec(self, where.rsplit(".", 1)[0] if where.endswith(".robot") else where)
+    # Everything that needs the model is checked by robot_spec, which
+    # PlantConfig.check calls.
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,8 @@ from pydrake.systems.primitives import (
     Multiplexer,
 )
 
+from drake_admittance.common.validation import per_joint
+from drake_admittance.systems.dead_band import dead_band_system
 from drake_admittance.systems.trajectory import SinusoidTrajectory
 from drake_admittance.task_space.admittance import (
     DesiredPose,
@@ -69,7 +71,13 @@ def make_task_space_admittance(plant: MultibodyPlant, frame_name: str,
         builder.ConnectInput(name, joint_motion.get_input_port(i))
     builder.ExportInput(wrench.GetInputPort("tau_ext_hat"), "tau_ext_hat")
     builder.ExportInput(wrench.GetInputPort("x"), "x")
-    builder.Connect(wrench.GetOutputPort("f_hat"), admittance.GetInputPort("f_hat"))
+    dead_band = per_joint(config.dead_band, 3 if config.wrench == "translational" else 6)
+    if np.any(dead_band > 0):
+        band = builder.AddNamedSystem("dead_band", dead_band_system(dead_band))
+        builder.Connect(wrench.GetOutputPort("f_hat"), band.get_input_port())
+        builder.Connect(band.get_output_port(), admittance.GetInputPort("f_hat"))
+    else:
+        builder.Connect(wrench.GetOutputPort("f_hat"), admittance.GetInputPort("f_hat"))
     builder.Connect(pose.GetOutputPort("motion"), split.get_input_port())
     for i, name in enumerate(("x_d", "xdot_d", "xddot_d")):
         builder.Connect(split.get_output_port(i), admittance.GetInputPort(name))
