@@ -72,7 +72,7 @@ def _no_python_work() -> None:
         momentum_observer,
         saturation_compensator,
     )
-    from drake_admittance.task_space import admittance as task_admittance
+    from drake_admittance.task_space import differential_ik as task_admittance
 
     def zero_derivatives(self, context, derivatives):
         derivatives.get_mutable_vector().SetZero()
