@@ -38,7 +38,7 @@
 # Baxter (runnable without the Panda) is sensorless_on_a_real_arm_baxter.yaml.
 description: "Panda: false compliance and pulse detection over friction x sensors x remedies"
 base:
-  file: panda_admittance
+  file: panda
   scenario: panda_admittance
   overrides: {preset: study, final_time: 4.0, transient: 1.0}
 method: grid

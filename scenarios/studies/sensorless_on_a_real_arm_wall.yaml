@@ -7,7 +7,7 @@
 # differ from these.
 description: "Panda wall contact: peak force, admittance vs tracking, with and without friction and real sensors"
 base:
-  file: panda_wall_contact
+  file: panda
   scenario: panda_wall_admittance
   overrides: {preset: study}
 method: grid
