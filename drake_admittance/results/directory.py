@@ -31,11 +31,11 @@ from pathlib import Path
 
 import numpy as np
 
+from drake_admittance.config.scenario import Scenario, ScenarioError
+from drake_admittance.config.scenario_file import dump_scenario, read_scenario_file
 from drake_admittance.diagram.signals import NAMES as SIGNAL_NAMES
 from drake_admittance.diagram.signals import SignalError
 from drake_admittance.diagram.signals import check_signals as check_registry_signals
-from drake_admittance.config.scenario import Scenario, ScenarioError
-from drake_admittance.config.scenario_file import dump_scenario, read_scenario_file
 from drake_admittance.plant.robot_plant import robot_spec
 
 SCENARIO_FILE = "scenario.yaml"
