@@ -63,7 +63,7 @@ from drake_admittance.config.scenario import (
     _ComparisonsSection,
     expand_preset,
 )
-from drake_admittance.config.yaml_schema import SchemaError, check_yaml
+from drake_admittance.config.yaml_schema import SchemaError, check_yaml, scalar_problem
 
 
 def _field_and_what(error: Exception) -> tuple[str, str]:
@@ -235,6 +235,8 @@ def _check_nodes(root: yaml.Node, source: str) -> None:
             raise too_big(path)
         if isinstance(node, yaml.MappingNode):
             _check_keys(node, path, source)
+        elif isinstance(node, yaml.ScalarNode) and (why := scalar_problem(node.tag, node.value)):
+            raise ScenarioError(source, path, why)
         children = _node_children(node, path)
         stack.append((node, path, children))
         for child, child_path in reversed(children):

@@ -17,6 +17,7 @@ asks for the tag.
 """
 
 import dataclasses
+import re
 import types
 import typing
 from pathlib import Path
@@ -24,6 +25,38 @@ from pathlib import Path
 import numpy as np
 
 _PRIMITIVES = (bool, int, float, str)
+# The largest magnitude of an integer in any YAML this package reads: a
+# double holds every integer up to it exactly. A longer one (a typo, or 400
+# digits that would overflow a float) is an error naming its field.
+MAX_YAML_INT = 2**53
+_INT_DIGITS = 20  # longer integer texts are out of range without parsing them
+
+
+_SURROGATE = re.compile("[\ud800-\udfff]")
+_INT_TAG = "tag:yaml.org,2002:int"
+
+
+def scalar_problem(tag: str, text: str) -> str | None:
+    """What is wrong with a YAML scalar (its resolved ``tag`` and its
+    ``text``), or None: an integer (``-12``, ``0x1f``, ``1_000``) beyond
+    :data:`MAX_YAML_INT` (a long text is refused without converting it), or
+    a string holding a lone surrogate (``"\\ud800"``, not Unicode text)."""
+    if _SURROGATE.search(text):
+        return "not valid Unicode text (a lone surrogate escape such as \\ud800)"
+    if tag != _INT_TAG:
+        return None
+    import yaml
+
+    digits = text.replace("_", "").lstrip("+-")
+    if len(digits) <= _INT_DIGITS:
+        try:
+            value = yaml.SafeLoader("").construct_yaml_int(yaml.ScalarNode(tag, text))
+        except (ValueError, yaml.YAMLError):
+            return f"not an integer: {text!r}"
+        if abs(value) <= MAX_YAML_INT:
+            return None
+    shown = text if len(text) <= 24 else f"{text[:12]}... ({len(text)} characters)"
+    return f"integer out of range: at most 2**53 in magnitude, got {shown}"
 
 
 class SchemaError(ValueError):
@@ -148,6 +181,9 @@ def _check_primitive(raw, schema, path: str) -> None:
         raise SchemaError(path, f"expected a number, got {_describe(raw)}")
     # int
     if isinstance(raw, int) or (isinstance(raw, float) and raw.is_integer()):
+        if abs(raw) > MAX_YAML_INT:
+            raise SchemaError(path, f"integer out of range (at most 2**53 in magnitude), "
+                              f"got {raw:g}")
         return
     raise SchemaError(path, f"expected an integer, got {_describe(raw)}")
 

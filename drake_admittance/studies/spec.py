@@ -47,13 +47,15 @@ from __future__ import annotations
 import copy
 import json
 import math
+import os
 import re
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from drake_admittance.config.scenario import Scenario, ScenarioError
+from drake_admittance.config.scenario import MAX_FILE_BYTES, Scenario, ScenarioError
 from drake_admittance.config.scenario_file import check_document, read_text
 from drake_admittance.studies.executor import CRASHED, NOT_RUN
 from drake_admittance.studies.formula import _check_formula
@@ -259,6 +261,7 @@ def parse_spec(text: str | bytes, source: str = "<sweep>") -> SweepSpec:
         raise _err(source, "parameters", "empty; give at least one parameter")
     for path, p in params.items():
         spec.parameters.append(_parse_parameter(str(path), p, source))
+    _check_nesting(spec.parameters, source)
     axes = [p for p in spec.parameters if p.is_axis]
     if spec.method == "list" and len({len(p.values) for p in axes}) > 1:
         lengths = ", ".join(f"{p.path}: {len(p.values)}" for p in axes)
@@ -337,6 +340,9 @@ def _parse_parameter(path: str, raw, source) -> Parameter:
             setattr(p, key, float(_number(raw[key], source, f"{where}.{key}")))
     if p.distribution in ("uniform", "loguniform") and not p.low < p.high:
         raise _err(source, f"{where}.high", f"must be > low ({p.low}), got {p.high}")
+    if p.distribution == "uniform" and not math.isfinite(p.high - p.low):
+        raise _err(source, f"{where}.high", f"high - low must be a finite number (at most "
+                   f"{sys.float_info.max:.3g}), got {p.high} - {p.low}")
     if p.distribution == "loguniform" and not p.low > 0:
         raise _err(source, f"{where}.low", f"must be > 0 for loguniform, got {p.low}")
     if p.distribution == "normal" and not p.std >= 0:
@@ -344,10 +350,24 @@ def _parse_parameter(path: str, raw, source) -> Parameter:
     return p
 
 
+def _check_nesting(parameters: list[Parameter], source) -> None:
+    """No parameter sets a field inside one another parameter replaces as a
+    whole (``compensator`` and ``compensator.K_v``): the error names both."""
+    paths = sorted(p.path for p in parameters)
+    for parent, child in zip(paths, paths[1:], strict=False):
+        if child.startswith(parent + "."):
+            raise _err(source, f"parameters.{child}", f"is inside parameters.{parent}, which "
+                       "sets the whole field; give one of the two")
+
+
 def _parse_heatmap(raw, spec: SweepSpec, source) -> dict:
     _check_keys(raw, _HEATMAP_KEYS, source, "heatmap")
     paths = [p.path for p in spec.parameters]
     out = {"metrics": raw.get("metrics") or list(spec.metrics)}
+    if not isinstance(out["metrics"], list) or not all(
+            isinstance(m, str) and m in spec.metrics for m in out["metrics"]):
+        raise _err(source, "heatmap.metrics", f"must be a list of the spec's metrics "
+                   f"({', '.join(spec.metrics)}), got {out['metrics']!r}")
     for key in ("x", "y", "facet"):
         value = raw.get(key)
         if value is None and key == "facet":
@@ -369,16 +389,25 @@ def _parse_heatmap(raw, spec: SweepSpec, source) -> dict:
         if str(out["baseline"]) not in labels:
             raise _err(source, "heatmap.baseline", f"not a value of {facet.path} "
                        f"({', '.join(labels)})")
+        if all(label == str(out["baseline"]) for label in labels):
+            raise _err(source, "heatmap.baseline", f"{facet.path} has no value but the "
+                       "baseline to compare with it")
         out["baseline"] = str(out["baseline"])
     return out
 
 
 def load_spec(path: str | Path) -> SweepSpec:
     path = Path(path)
-    try:
-        data = path.read_bytes()
+    too_big = _err(str(path), "", f"is larger than {MAX_FILE_BYTES} bytes; refusing to load it")
+    try:  # the size first, and never more than the limit read
+        with path.open("rb") as f:
+            if os.fstat(f.fileno()).st_size > MAX_FILE_BYTES:
+                raise too_big
+            data = f.read(MAX_FILE_BYTES + 1)
     except OSError as e:
         raise _err(str(path), "", f"cannot read sweep spec: {e.strerror}") from None
+    if len(data) > MAX_FILE_BYTES:
+        raise too_big
     return parse_spec(data, str(path))
 
 

@@ -16,13 +16,20 @@ The output directory::
 from __future__ import annotations
 
 import copy
-import json
 import os
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
 from drake_admittance.config.scenario_file import dump_scenario
+from drake_admittance.studies.checks import (
+    check_out,
+    check_runs_dir,
+    check_spec,
+    read_record,
+    read_run_metrics,
+    read_table_rows,
+)
 from drake_admittance.studies.delivery import deliver
 from drake_admittance.studies.executor import (
     CRASHED,
@@ -35,7 +42,7 @@ from drake_admittance.studies.executor import (
 from drake_admittance.studies.expand import base_scenario, expand
 from drake_admittance.studies.progress import Progress
 from drake_admittance.studies.spec import RUNS_DIR, SPEC_FILE, TABLE_FILE, Run, SweepSpec, _err
-from drake_admittance.studies.table import is_sweep_dir, load_sweep, write_table
+from drake_admittance.studies.table import is_sweep_dir, write_table
 
 # ------------------------------------------------------------------ driver
 
@@ -74,18 +81,17 @@ def _previous_statuses(directory: Path) -> dict[str, dict]:
     run directory's metrics.json where there is one, else the table's row."""
     out: dict[str, dict] = {}
     if (directory / TABLE_FILE).is_file():
-        for row in load_sweep(directory).rows:
+        for row in read_table_rows(directory):
             out[row["id"]] = {"status": row["status"], "error": row.get("error", ""),
                               "wall_time": _float(row.get("wall_time"))}
-    runs = directory / RUNS_DIR
+    runs = check_runs_dir(directory)
     if runs.is_dir():
         for d in runs.iterdir():
             metrics_file = d / "metrics.json"
             if d.name.startswith(".") or not metrics_file.is_file():
                 continue
-            try:
-                metrics = json.loads(metrics_file.read_text())
-            except (OSError, json.JSONDecodeError):
+            metrics = read_run_metrics(d)
+            if metrics is None:
                 continue
             wall = (metrics.get("run") or {}).get("total_wall_time") or \
                 (metrics.get("run") or {}).get("wall_time")
@@ -118,6 +124,7 @@ def _remove_stale(directory: Path) -> int:
 def prepare(spec: SweepSpec) -> tuple[str, list[Run]]:
     """The base scenario's name and the expanded, validated runs."""
     name, base = base_scenario(spec)
+    check_spec(spec, base)  # the whole spec, before it is expanded or anything runs
     return name, expand(spec, base)
 
 
@@ -125,8 +132,6 @@ def _open(out: Path, record: dict, record_text: str, *, resume: bool,
           overwrite: bool) -> dict[str, dict]:
     """Checks and prepares the sweep directory ``out``; returns the previous
     results of a resumed sweep (run id -> result)."""
-    import yaml
-
     previous: dict[str, dict] = {}
     if out.exists() and not out.is_dir():
         raise _err(str(out), "--out", "exists and is not a directory")
@@ -135,7 +140,7 @@ def _open(out: Path, record: dict, record_text: str, *, resume: bool,
             raise _err(str(out), "--out", "is a non-empty directory that does not hold a "
                        "sweep; refusing to use it")
         if resume:
-            old = yaml.safe_load((out / SPEC_FILE).read_text(encoding="utf-8")) or {}
+            old = read_record(out)
             if old.get("runs") != record["runs"]:
                 raise _err(str(out / SPEC_FILE), "runs", "the spec's runs differ from this "
                            "sweep's; resume needs the same spec (or use --overwrite)")
@@ -149,7 +154,7 @@ def _open(out: Path, record: dict, record_text: str, *, resume: bool,
         else:
             raise _err(str(out), "--out", "holds a previous sweep; pass --resume to continue "
                        "it or --overwrite to replace it")
-    (out / RUNS_DIR).mkdir(parents=True, exist_ok=True)
+    check_runs_dir(out).mkdir(parents=True, exist_ok=True)
     _remove_stale(out)
     (out / SPEC_FILE).write_text(record_text, encoding="utf-8")
     return previous
@@ -190,6 +195,7 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, *, workers: int | None = Non
 
     out = Path(out_dir)
     base_name, runs = prepare(spec)
+    check_out(out)  # writable, as run's --out, before anything is written
     record = _spec_record(spec, base_name, runs)
     record_text = yaml.safe_dump(record, sort_keys=False, default_flow_style=None)
     own = executor is None
