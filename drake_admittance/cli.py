@@ -48,6 +48,7 @@ import time
 from pathlib import Path
 
 from drake_admittance.common.interrupt import Interrupted, exit_status, terminate_raises
+from drake_admittance.common.messages import MAX_MESSAGE, one_line
 from drake_admittance.config.scenario import FIGURE_KINDS, ScenarioError
 from drake_admittance.config.scenario_file import (
     build_error,
@@ -203,7 +204,7 @@ def _check_wall_time_limit(args) -> None:
 def _report(outcome) -> None:
     words = _FAILURE_WORDS.get(outcome.status, "simulation failed")
     note = f"; {outcome.note}" if getattr(outcome, "note", "") else ""
-    print(f"{PROG}: {words}: {outcome.path}: {outcome.error}{note}", file=sys.stderr)
+    print(one_line(f"{PROG}: {words}: {outcome.path}: {outcome.error}{note}"), file=sys.stderr)
 
 
 class _Progress:
@@ -425,8 +426,10 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_FAILED
 
 
-def _one_line(e: Exception) -> str:
-    return " ".join(str(e).split())
+def _one_line(e: Exception, prefix: str = f"{PROG}: error: ") -> str:
+    """The message of ``e`` on one line that, after ``prefix``, is at most
+    MAX_MESSAGE characters long."""
+    return one_line(str(e), MAX_MESSAGE - len(prefix))
 
 
 if __name__ == "__main__":

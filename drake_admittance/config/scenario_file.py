@@ -41,6 +41,7 @@ the written file is itself a scenario file that reproduces the run.
 
 
 import copy
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -49,6 +50,7 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load_data, yaml_load_typed
 
 from drake_admittance.common.resources import scenarios_dir
 from drake_admittance.common.validation import check_fields
+from drake_admittance.config.arguments import scenario_arguments
 
 # The figures a scenario can ask for (see plotting.FIGURES for what each is).
 from drake_admittance.config.scenario import (
@@ -446,11 +448,15 @@ def dump_scenario(scenario: Scenario, name: str) -> str:
 
 
 def load_scenario(path: str | Path, name: str | None = None,
-                  override: str = "") -> tuple[str, Scenario]:
+                  override: str | Mapping = "") -> tuple[str, Scenario]:
     """Loads scenario ``name`` of file ``path`` (a path, or a shipped file's
-    name such as ``"baxter_admittance"``) and merges ``override`` over it.
-    Returns (name, scenario)."""
-    scenario_file = read_scenario_file(resolve_scenario_path(str(path)))
+    name such as ``"baxter_admittance"``) and merges ``override`` over it:
+    YAML text (``"{final_time: 0.5}"``) or a mapping of plain values
+    (``{"final_time": 0.5}``; a union's alternative needs its tag, so text).
+    Returns (name, scenario). TypeError or ValueError names a bad argument,
+    ScenarioError a bad field."""
+    path, name, override = scenario_arguments(path, name, override)
+    scenario_file = read_scenario_file(resolve_scenario_path(path))
     name = scenario_file.default_name() if name is None else name
     return name, scenario_file.load(name, override)
 

@@ -63,7 +63,7 @@ from drake_admittance.controllers.computed_torque import (
     ComputedTorqueController,
 )
 from drake_admittance.controllers.pd_gravity import PdGravityConfig, PdGravityController
-from drake_admittance.diagram.config_checks import validate_diagram_config
+from drake_admittance.diagram.config_checks import check_build_arguments, validate_diagram_config
 from drake_admittance.diagram.signals import logged_wires
 from drake_admittance.plant.contact_force import RobotContactForce
 from drake_admittance.plant.nominal_model import NominalModel
@@ -265,9 +265,10 @@ def build_diagram(config: DiagramConfig, custom: dict[str, LeafSystem] | None = 
     configured one (see the module docstring for the port contract). The
     config is never mutated; the handles keep a copy.
     """
+    check_build_arguments(config, custom, DiagramConfig, SLOTS)
     config = copy.deepcopy(config)
     custom = dict(custom or {})
-    _check_config(config, custom)
+    config.validate()
     b = _start(config, custom)
     x0 = _initial_state(config, b)
     _add_trajectory(b)
@@ -284,13 +285,6 @@ def build_diagram(config: DiagramConfig, custom: dict[str, LeafSystem] | None = 
     _check_clearance(b, diagram, x0)
     return DiagramHandles(diagram=diagram, config=config, plant=b.plant, nominal=b.nominal,
                           systems=b.systems, loggers=loggers, x0=x0)
-
-
-def _check_config(config: DiagramConfig, custom: dict[str, LeafSystem]) -> None:
-    unknown = set(custom) - set(SLOTS)
-    if unknown:
-        raise ValueError(f"custom: unknown slot(s) {sorted(unknown)}")
-    config.validate()
 
 
 def _start(config: DiagramConfig, custom: dict[str, LeafSystem]) -> _Builder:

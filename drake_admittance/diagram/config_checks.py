@@ -6,6 +6,31 @@ from drake_admittance.common.validation import check_fields, check_tree, per_joi
 from drake_admittance.plant.robot_plant import robot_spec
 
 
+def check_build_arguments(config, custom, config_type: type, slots: tuple[str, ...]) -> None:
+    """``build_diagram``'s arguments: ``config`` a ``config_type``
+    (DiagramConfig), ``custom`` None or a mapping of ``slots`` to Drake
+    systems. TypeError or ValueError naming the argument."""
+    from collections.abc import Mapping
+
+    from pydrake.systems.framework import System
+
+    if not isinstance(config, config_type):
+        raise TypeError(f"config: expected a {config_type.__name__}, got {type(config).__name__}")
+    if custom is None:
+        return
+    if not isinstance(custom, Mapping):
+        raise TypeError(f"custom: expected a mapping of slot names ({', '.join(slots)}) to "
+                        f"systems, got {type(custom).__name__}")
+    unknown = [k for k in custom if k not in slots]
+    if unknown:
+        raise ValueError(f"custom: unknown slot(s) {sorted(unknown, key=str)}; valid: "
+                         f"{', '.join(slots)}")
+    for slot, system in custom.items():
+        if not isinstance(system, System):
+            raise TypeError(f"custom[{slot!r}]: expected a Drake system (a LeafSystem), got "
+                            f"{type(system).__name__}")
+
+
 def validate_diagram_config(config) -> None:
     """Raises ValueError naming the dotted field of the first problem of
     ``config`` (a DiagramConfig, or a Scenario, whose own ``check`` adds the

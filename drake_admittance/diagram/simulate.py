@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numbers
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -139,13 +140,14 @@ def simulate(
     :class:`SimulationFailure`, a RuntimeError that carries the signals
     logged until then.
     """
-    if not np.isfinite(final_time):
-        raise ValueError(f"final_time: must be finite, got {final_time}")
-    if wall_time_limit is not None and not wall_time_limit > 0:
-        raise ValueError(f"wall_time_limit: must be > 0, got {wall_time_limit}")
+    _check_arguments(handles, final_time, wall_time_limit)
     simulator = Simulator(handles.diagram)
     ApplySimulatorConfig(simulator_config or default_simulator_config(), simulator)
     handles.initialize(simulator.get_mutable_context())
+    start_time = simulator.get_context().get_time()
+    if not final_time > start_time:
+        raise ValueError(f"final_time: must be > the context's time ({start_time:g} s), got "
+                         f"{final_time:g}")
     start = time.perf_counter()
     stopper = _Stopper(start + wall_time_limit if wall_time_limit is not None else None,
                        stop_requested)
@@ -170,6 +172,23 @@ def simulate(
             f"at t = {context.get_time():.6g} s: {type(error).__name__}: {error}", log
         ) from error
     return log
+
+
+def _check_arguments(handles, final_time, wall_time_limit) -> None:
+    """TypeError or ValueError naming the argument of :func:`simulate`."""
+    if not isinstance(handles, DiagramHandles):
+        raise TypeError(f"handles: expected the DiagramHandles of build_diagram, got "
+                        f"{type(handles).__name__}")
+    for name, value in (("final_time", final_time), ("wall_time_limit", wall_time_limit)):
+        if value is None and name == "wall_time_limit":
+            continue
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
+            raise TypeError(f"{name}: expected a number of seconds, got {type(value).__name__}"
+                            f" {str(value)[:40]!r}")
+    if not np.isfinite(final_time):
+        raise ValueError(f"final_time: must be finite, got {final_time}")
+    if wall_time_limit is not None and not wall_time_limit > 0:
+        raise ValueError(f"wall_time_limit: must be > 0, got {wall_time_limit}")
 
 
 class _Stopper:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from drake_admittance.config.scenario import FIGURE_KINDS, validate_joints
 from drake_admittance.results.directory import (
     Results,
     ResultsError,
@@ -34,9 +35,23 @@ def read_summary(d: Path) -> dict:
         raise ResultsError(f"{path}: scenarios: must be a non-empty list of member names")
     for key, kind in (("figures", str), ("plot_joints", int)):
         value = summary.get(key) or []
-        if not isinstance(value, list) or not all(isinstance(v, kind) for v in value):
+        if not isinstance(value, list) or not all(
+                isinstance(v, kind) and not isinstance(v, bool) for v in value):
             raise ResultsError(f"{path}: {key}: must be a list of {kind.__name__}")
+    for i, kind in enumerate(summary.get("figures") or []):
+        if kind not in FIGURE_KINDS:
+            raise ResultsError(f"{path}: figures[{i}]: unknown figure {kind[:40]!r}; valid: "
+                               f"{', '.join(FIGURE_KINDS)}")
     return summary
+
+
+def _check_joints(path: Path, summary: dict, members: list[Results]) -> None:
+    """The summary's plot_joints index a joint of every member."""
+    n = min(m.scenario.num_joints for m in members)
+    try:
+        validate_joints(summary.get("plot_joints") or [], n, "plot_joints")
+    except ValueError as e:
+        raise ResultsError(f"{path}: {e}") from None
 
 
 def load_comparison(directory: str | Path) -> tuple[dict, list[Results]]:
@@ -44,4 +59,6 @@ def load_comparison(directory: str | Path) -> tuple[dict, list[Results]]:
     the file that is missing or damaged)."""
     d = Path(directory)
     summary = read_summary(d)
-    return summary, [load_results(d / name) for name in summary["scenarios"]]
+    members = [load_results(d / name) for name in summary["scenarios"]]
+    _check_joints(d / COMPARISON_FILE, summary, members)
+    return summary, members

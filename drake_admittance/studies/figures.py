@@ -15,13 +15,25 @@
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
 import numpy as np
 
+from drake_admittance.studies.checks import read_record
 from drake_admittance.studies.spec import ROW_STATUSES, SPEC_FILE, parse_spec
 from drake_admittance.studies.table import SweepTable, load_sweep
+
+
+def _drawable(label: str) -> str:
+    """A label as matplotlib can draw it: no mathtext (``$`` escaped), and a
+    character its fonts may lack (outside the Basic Multilingual Plane, e.g.
+    an emoji) or a control character as its code point; the table keeps the
+    label as given."""
+    text = str(label).replace("$", r"\$")
+    return "".join(c if c.isprintable() and ord(c) <= 0xFFFF else f"U+{ord(c):04X}"
+                   for c in text)
 
 
 def _safe(name: str) -> str:
@@ -40,13 +52,12 @@ def save_sweep_figures(directory: str | Path) -> list[Path]:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    import yaml
 
     d = Path(directory)
-    record = yaml.safe_load((d / SPEC_FILE).read_text(encoding="utf-8"))
-    import json
-
-    spec = parse_spec(json.dumps(record["spec"]), str(d / SPEC_FILE))
+    record = read_record(d)
+    # JSON is YAML; ensure_ascii=False keeps a label outside the Basic
+    # Multilingual Plane one character (its \\u escapes would be surrogates).
+    spec = parse_spec(json.dumps(record["spec"], ensure_ascii=False), str(d / SPEC_FILE))
     table = load_sweep(d)
     params = [p.path for p in spec.parameters]
     fixed = {"id", "status", "wall_time", "error", *params}
@@ -108,7 +119,8 @@ def _against_parameters(d, spec, ok, col, y, params, plt) -> Path:
             ax.fill_between(range(len(labels)), lo, hi, color="tab:blue", alpha=0.15,
                             label="min–max")
             ax.plot(range(len(labels)), means, "-o", color="tab:blue", label="mean")
-            ax.set_xticks(range(len(labels)), labels, rotation=30, fontsize=8)
+            ax.set_xticks(range(len(labels)), [_drawable(lab) for lab in labels], rotation=30,
+                          fontsize=8)
         else:
             ax.plot(x, y, ".", color="tab:blue", alpha=0.5)
             if len(x) >= 10:
@@ -203,18 +215,18 @@ def _heatmaps(d: Path, spec, ok: SweepTable, plt) -> list[Path]:
             if base is not None:
                 im = ax.imshow(g, origin="lower", cmap="RdBu", vmin=vmin, vmax=vmax,
                                aspect="auto")
-                title = f"{facet}: improvement over {baseline}"
+                title = _drawable(f"{facet}: improvement over {baseline}")
             else:
                 im = ax.imshow(g, origin="lower", cmap="viridis", vmin=vmin, vmax=vmax,
                                aspect="auto")
-                title = f"{h['facet']} = {facet}" if facet is not None else col
+                title = _drawable(f"{h['facet']} = {facet}") if facet is not None else col
             for i in range(len(ys)):
                 for j in range(len(xs)):
                     if np.isfinite(g[i, j]):
                         text = f"{100 * g[i, j]:+.0f}%" if base is not None else f"{g[i, j]:.3g}"
                         ax.text(j, i, text, ha="center", va="center", fontsize=7)
-            ax.set_xticks(range(len(xs)), xs, rotation=30, fontsize=8)
-            ax.set_yticks(range(len(ys)), ys, fontsize=8)
+            ax.set_xticks(range(len(xs)), [_drawable(x) for x in xs], rotation=30, fontsize=8)
+            ax.set_yticks(range(len(ys)), [_drawable(y) for y in ys], fontsize=8)
             ax.set_xlabel(h["x"])
             ax.set_ylabel(h["y"])
             ax.set_title(title, fontsize=9)

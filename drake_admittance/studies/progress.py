@@ -8,6 +8,8 @@ import math
 import sys
 import time
 
+from drake_admittance.common.messages import one_line
+
 
 class Progress:
     """On a terminal, one line rewritten (done/total, failures, ETA);
@@ -35,7 +37,7 @@ class Progress:
         else:
             wall = result.get("wall_time")
             wall = f"{wall:.1f} s" if isinstance(wall, float) and math.isfinite(wall) else "-"
-            error = f": {result['error']}" if result.get("error") else ""
+            error = f": {one_line(result['error'])}" if result.get("error") else ""
             self.stream.write(f"sweep: [{self.done}/{self.total}] {run_id} {result['status']} "
                               f"({wall}){error}\n")
         self.stream.flush()

@@ -4,7 +4,9 @@ atomically; :func:`load_sweep` reads it back as a :class:`SweepTable`.
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import errno
 import io
 import json
 import math
@@ -15,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from drake_admittance.common.messages import capped
 from drake_admittance.config.scenario import (
     ScenarioError,
 )
@@ -83,14 +86,34 @@ def write_table(directory: Path, spec: SweepSpec, runs: list[Run],
         metrics = r.get("metrics") or {}
         row = [run.id, r["status"], *[p.label(run.values[p.path]) for p in spec.parameters]]
         row += [_cell(metric_value(metrics, c)) for c in columns]
-        row += [_cell(r.get("wall_time")), r.get("error", "")]
+        row += [_cell(r.get("wall_time")), capped(r.get("error") or "")]
         writer.writerow(row)
     target = directory / TABLE_FILE
-    fd, tmp = tempfile.mkstemp(prefix=".results.", suffix=".csv.tmp", dir=directory)
-    with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
-        f.write(buffer.getvalue())
-    os.replace(tmp, target)
+    tmp = None
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".results.", suffix=".csv.tmp", dir=directory)
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
+            f.write(buffer.getvalue())
+        os.replace(tmp, target)
+    except BaseException as e:
+        if tmp is not None:  # never a temporary left behind
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+        if isinstance(e, OSError):
+            raise _table_error(target, e) from None
+        raise
     return target
+
+
+def _table_error(target: Path, e: OSError):
+    """A failed write of the table: the disk's fault (ResultsWriteError,
+    exit 1), else the directory's (OutputDirError, exit 2)."""
+    from drake_admittance.results.store import OutputDirError, ResultsWriteError
+
+    why = f"{target}: cannot write the sweep table: {e.strerror or e}"
+    if e.errno in (errno.ENOSPC, errno.EDQUOT, errno.EIO):
+        return ResultsWriteError(why)
+    return OutputDirError(why)
 
 
 class SweepTable:
