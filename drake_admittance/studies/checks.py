@@ -70,11 +70,12 @@ def known_metrics(base: Scenario) -> dict:
     """The tree of metrics a run's ``metrics.json`` can hold: the metrics of
     a run of ``base`` (``runs.run._metrics``) merged with every optional
     section of :func:`~drake_admittance.results.metrics.compute_metrics`
-    (a contact force, a wall, a compensator, ...), on synthetic signals."""
+    (a contact force, a wall, a compensator, ...) and the fields of a run
+    that ended early (its error, warnings, ...), on synthetic signals."""
     from types import SimpleNamespace
 
     from drake_admittance.results.metrics import compute_metrics
-    from drake_admittance.runs.run import _metrics
+    from drake_admittance.runs.run import _early_end_metrics, _metrics
 
     signals = _synthetic_signals(base)
     log = SimpleNamespace(wall_time=1.0, final_time=base.final_time, num_steps=1,
@@ -85,7 +86,9 @@ def known_metrics(base: Scenario) -> dict:
         every = compute_metrics(signals, transient=base.transient, tau_min=tau_min,
                                 tau_max=tau_max, saturation_enabled=True,
                                 wall_normal=np.array([1.0, 0.0, 0.0]), contact_stiffness=1.0)
-    return _merge(tree, every)
+    ended = _early_end_metrics(base, "base", SimpleNamespace(status="failed", error="",
+                                                             log=log), [])
+    return _merge(_merge(tree, every), ended)
 
 
 def _metric_problem(name: str, tree: dict, joints_vary: bool) -> str | None:
