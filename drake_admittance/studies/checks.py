@@ -205,9 +205,11 @@ def read_table_rows(directory: str | Path) -> list[dict]:
         raise ScenarioError(str(path), "", why) from None
     if not header or "id" not in header or "status" not in header:
         raise ScenarioError(str(path), "", "has no header with the columns id and status")
+    from drake_admittance.runs.run import STATUSES
+
     seen = set()
     for i, row in enumerate(rows, start=2):
-        if row["status"] not in ROW_STATUSES:
+        if row["status"] not in (*ROW_STATUSES, *STATUSES):
             raise ScenarioError(str(path), f"line {i}", f"unknown status {row['status'][:40]!r}")
         if row["id"] in seen:
             raise ScenarioError(str(path), f"line {i}", f"run {row['id'][:40]!r} twice")

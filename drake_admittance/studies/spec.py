@@ -33,6 +33,13 @@ dotted field)::
     heatmap: {x: saturation.tau_max, y: trajectory.terms, facet: compensator,
               baseline: none}                           # optional summary figure
 
+The spec is checked whole before anything runs: the file's size before it
+is read (at most 1 MiB), every number (an integer at most 2**53 in
+magnitude, the field's bounds), every parameter path (none inside one that
+another parameter replaces), formulas (at most 1000 characters, 500 terms,
+nesting 50 deep; computed in floats), the heatmap's keys and the metric
+names against the metrics a run can produce (``studies/checks.py``).
+
 Every run's values are drawn in the driver from the run's own generator,
 ``numpy.random.SeedSequence(seed).spawn(number_of_runs)[i]``, parameters in
 spec order, so the same spec gives the same runs anywhere. Each run's
