@@ -15,14 +15,13 @@
 
 from __future__ import annotations
 
-import json
 import re
 from pathlib import Path
 
 import numpy as np
 
 from drake_admittance.studies.checks import read_record
-from drake_admittance.studies.spec import ROW_STATUSES, SPEC_FILE, parse_spec
+from drake_admittance.studies.spec import ROW_STATUSES, SPEC_FILE, spec_from_data
 from drake_admittance.studies.table import SweepTable, load_sweep
 
 
@@ -54,10 +53,10 @@ def save_sweep_figures(directory: str | Path) -> list[Path]:
     import matplotlib.pyplot as plt
 
     d = Path(directory)
-    record = read_record(d)
-    # JSON is YAML; ensure_ascii=False keeps a label outside the Basic
-    # Multilingual Plane one character (its \\u escapes would be surrogates).
-    spec = parse_spec(json.dumps(record["spec"], ensure_ascii=False), str(d / SPEC_FILE))
+    # The recorded spec as data: a text round trip could change a label
+    # (JSON's \\u escapes of a character outside the Basic Multilingual
+    # Plane are surrogates to YAML).
+    spec = spec_from_data(read_record(d)["spec"], str(d / SPEC_FILE))
     table = load_sweep(d)
     params = [p.path for p in spec.parameters]
     fixed = {"id", "status", "wall_time", "error", *params}

@@ -228,6 +228,13 @@ def parse_spec(text: str | bytes, source: str = "<sweep>") -> SweepSpec:
         mark = getattr(e, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
         raise _err(source, where, f"YAML syntax error: {getattr(e, 'problem', e)}") from None
+    return spec_from_data(raw, source)
+
+
+def spec_from_data(raw, source: str = "<sweep>") -> SweepSpec:
+    """A sweep spec from its parsed YAML (what :func:`parse_spec` reads, or
+    the ``spec`` a sweep directory's record holds), checked as
+    :func:`parse_spec` checks it after the text's own guards."""
     if not isinstance(raw, dict):
         raise _err(source, "", "a sweep spec must be a mapping")
     _check_keys(raw, _TOP_KEYS, source, "")
