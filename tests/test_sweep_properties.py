@@ -138,14 +138,15 @@ def _agrees(out: Path) -> None:
 @settings(max_examples=25, deadline=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
                                  HealthCheck.function_scoped_fixture])
-@given(spec=specs())
-def test_a_sweep_is_one_line_or_a_table_that_agrees(engine, spec):
+@given(spec=specs(), figures=st.booleans())
+def test_a_sweep_is_one_line_or_a_table_that_agrees(engine, spec, figures):
     d = Path(tempfile.mkdtemp(prefix="sweep-property-"))
     try:
         path = d / "spec.yaml"
         path.write_text(yaml.safe_dump(spec), encoding="ascii")  # escapes any Unicode
         out = d / "out"
-        code, err = run_main(["sweep", path, "--out", out, "--no-figures"])
+        code, err = run_main(["sweep", path, "--out", out, *([] if figures else
+                                                             ["--no-figures"])])
         if code == 2:
             line = one_line(err)
             assert len(line) <= 300, line
@@ -155,5 +156,6 @@ def test_a_sweep_is_one_line_or_a_table_that_agrees(engine, spec):
             assert code in (0, 1), err
             assert "Traceback" not in err, err
             _agrees(out)
+            assert (out / "status_counts.png").is_file() == figures
     finally:
         shutil.rmtree(d, ignore_errors=True)
