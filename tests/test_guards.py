@@ -443,3 +443,15 @@ def test_labels_outside_the_basic_plane_are_drawn_and_kept(tmp_path, executor):
         ("😀", "𝔸 🚀"), ("😀", ODD), ("$x^{", "𝔸 🚀"), ("$x^{", ODD)]
     assert (out / "heatmap_tracking_error.rms_0.png").is_file()
     assert (out / "metric_tracking_error.rms_0.png").is_file()
+
+
+def test_values_that_share_a_label_are_drawn(tmp_path, executor):
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(BASE + "parameters:\n"
+                    "  saturation.tau_max: {values: [0.8, 0.8]}\n"
+                    "  compensator: {values: [null, {law: paper}], labels: [\"\", \"\"]}\n"
+                    "heatmap: {x: saturation.tau_max, y: compensator}\n")
+    out = tmp_path / "sweep"
+    assert run_sweep(load_spec(spec), out, executor=executor, progress=False).ok
+    assert (out / "metric_tracking_error.rms_0.png").is_file()
+    assert (out / "heatmap_tracking_error.rms_0.png").is_file()

@@ -108,7 +108,8 @@ def _against_parameters(d, spec, ok, col, y, params, plt) -> Path:
         if spec_p.is_axis or x is None:
             labels = [spec_p.label(v) for v in spec_p.values] if spec_p.values else \
                 sorted(set(raw))
-            labels = [lab for lab in labels if lab in set(raw)]
+            # Once each (two values may share a label), in the spec's order.
+            labels = [lab for lab in dict.fromkeys(labels) if lab in set(raw)]
             pos = {lab: i for i, lab in enumerate(labels)}
             xi = np.array([pos[v] for v in raw], dtype=float)
             ax.plot(xi, y, ".", color="tab:blue", alpha=0.5)
@@ -170,10 +171,10 @@ def _heatmaps(d: Path, spec, ok: SweepTable, plt) -> list[Path]:
     h = spec.heatmap
     by_path = {p.path: p for p in spec.parameters}
     px, py = by_path[h["x"]], by_path[h["y"]]
-    xs = [px.label(v) for v in px.values]
-    ys = [py.label(v) for v in py.values]
-    facets = [by_path[h["facet"]].label(v) for v in by_path[h["facet"]].values] \
-        if h["facet"] else [None]
+    xs = list(dict.fromkeys(px.label(v) for v in px.values))  # a shared label once
+    ys = list(dict.fromkeys(py.label(v) for v in py.values))
+    facets = list(dict.fromkeys(by_path[h["facet"]].label(v) for v in
+                                by_path[h["facet"]].values)) if h["facet"] else [None]
     baseline = h["baseline"]
     shown = [f for f in facets if f != baseline] if baseline else facets
     metric_cols = [c for c in ok.columns
