@@ -328,6 +328,8 @@ def _no_temporaries(sweep):
     ("sweep.yaml: list", "sweep.yaml"),
     ("sweep.yaml: binary", "sweep.yaml"),
     ("sweep.yaml: runs", "sweep.yaml: runs"),
+    ("sweep.yaml: bomb", "expands to more than"),
+    ("sweep.yaml: digits", "sweep.yaml"),
     ("results.csv: header", "results.csv"),
     ("results.csv: status", "results.csv: line 2"),
     ("results.csv: width", "results.csv"),
@@ -350,6 +352,11 @@ def test_tampered_files_before_resume_are_one_line(tmp_path, finished, damage, w
         path.write_bytes(b"\xff\xfe\x00\x01" * 100)
     elif kind == "garbage":
         path.write_text("spec: [unclosed\n")
+    elif kind == "bomb":
+        path.write_text("".join(f"a{i}: &a{i} [" + ", ".join(
+            [f"*a{i - 1}" if i else "x"] * 9) + "]\n" for i in range(12)))
+    elif kind == "digits":
+        path.write_text("spec: {}\nruns: [{id: r0000, values: {x: " + "9" * 5000 + "}}]\n")
     elif kind == "list":
         path.write_text("- 1\n- 2\n")
     elif kind == "runs":
@@ -455,3 +462,19 @@ def test_values_that_share_a_label_are_drawn(tmp_path, executor):
     assert run_sweep(load_spec(spec), out, executor=executor, progress=False).ok
     assert (out / "metric_tracking_error.rms_0.png").is_file()
     assert (out / "heatmap_tracking_error.rms_0.png").is_file()
+
+
+def test_a_large_record_of_many_runs_is_read(tmp_path):
+    """The record's guard is not the scenario files' 20 000-node limit: a
+    sweep of many runs (with the aliases safe_dump writes for shared
+    values) reads back."""
+    import yaml
+
+    from drake_admittance.studies.checks import read_record
+
+    shared = {"law": "paper", "K_v": [1.0, 2.0]}
+    runs = [{"id": f"r{i:05d}", "values": {"compensator": shared, "x": float(i)},
+             "override": {"compensator": shared, "saturation": {"tau_max": [1.0]}}}
+            for i in range(5000)]
+    (tmp_path / "sweep.yaml").write_text(yaml.safe_dump({"spec": {"a": 1}, "runs": runs}))
+    assert len(read_record(tmp_path)["runs"]) == 5000

@@ -27,6 +27,7 @@ import numpy as np
 
 from drake_admittance.config.scenario import MAX_FILE_BYTES, Scenario, ScenarioError
 from drake_admittance.studies.spec import (
+    MAX_RUNS,
     ROW_STATUSES,
     RUNS_DIR,
     SPEC_FILE,
@@ -38,6 +39,9 @@ from drake_admittance.studies.spec import (
 # grow with the runs (MAX_RUNS rows); a run's metrics.json is small.
 MAX_SWEEP_FILE_BYTES = 256 << 20
 MAX_METRICS_BYTES = MAX_FILE_BYTES
+# The most YAML nodes a sweep record may expand to (aliases included): its
+# runs' ids, values and overrides, for up to MAX_RUNS runs.
+MAX_RECORD_NODES = 200 * MAX_RUNS
 _INDEX = re.compile(r"^(.*)\[(\d+)\]$")
 
 
@@ -164,19 +168,46 @@ def _read(path: Path, limit: int, what: str) -> str:
         raise ScenarioError(str(path), "", f"is not UTF-8 text; not a {what}") from None
 
 
+def _expanded_size(root) -> int:
+    """The nodes of a composed YAML document with every alias expanded
+    (each distinct node sized once; a node inside itself counts as huge)."""
+    import yaml
+
+    if root is None:
+        return 0
+    sizes: dict[int, int] = {}
+    stack = [(root, False)]
+    while stack:
+        node, children_done = stack.pop()
+        if id(node) in sizes and not children_done:
+            continue
+        children = [c for pair in node.value for c in pair] if isinstance(
+            node, yaml.MappingNode) else node.value if isinstance(node, yaml.SequenceNode) else []
+        if children_done:
+            sizes[id(node)] = 1 + sum(sizes.get(id(c), MAX_RECORD_NODES + 1) for c in children)
+            continue
+        sizes[id(node)] = MAX_RECORD_NODES + 1  # until sized: a cycle is too big
+        stack.append((node, True))
+        stack.extend((c, False) for c in children if id(c) not in sizes)
+    return sizes[id(root)]
+
+
 def read_record(directory: str | Path) -> dict:
     """A sweep directory's ``sweep.yaml`` (the spec and its runs), checked:
     a mapping whose ``runs`` is a list of mappings with an ``id``."""
     import yaml
 
-    from drake_admittance.config.scenario_file import check_document
-
     path = Path(directory) / SPEC_FILE
     text = _read(path, MAX_SWEEP_FILE_BYTES, "sweep record")
-    check_document(text, str(path))
     try:
+        root = yaml.compose(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+        if _expanded_size(root) > MAX_RECORD_NODES:
+            raise ScenarioError(str(path), "", f"expands to more than {MAX_RECORD_NODES} YAML "
+                                "nodes (aliases included); not a record this package wrote")
         record = yaml.safe_load(text)
     except (yaml.YAMLError, RecursionError, ValueError) as e:
+        if isinstance(e, ScenarioError):
+            raise
         raise ScenarioError(str(path), "", f"not readable YAML: {type(e).__name__}") from None
     if not isinstance(record, dict):
         raise ScenarioError(str(path), "", "must be a mapping (spec, base_scenario, runs)")
