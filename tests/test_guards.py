@@ -439,13 +439,13 @@ def test_labels_outside_the_basic_plane_are_drawn_and_kept(tmp_path, executor):
     spec.write_text(BASE + "parameters:\n"
                     "  saturation.tau_max: {values: [0.8, 1.65], labels: [\"😀\", \"$x^{\"]}\n"
                     "  compensator: {values: [null, {law: paper}], labels: [\"𝔸 🚀\", "
-                    "\"\\t\\x85\\u2028\\x9f\"]}\n"
+                    "\"\\t\\x85\\u2028\\x9f\\r\"]}\n"
                     "heatmap: {x: saturation.tau_max, y: compensator}\n", encoding="utf-8")
     out = tmp_path / "sweep"
     outcome = run_sweep(load_spec(spec), out, executor=executor, progress=False)
     assert outcome.ok
     rows = load_sweep(out).rows
-    ODD = "\t\x85\u2028\x9f"
+    ODD = "\t\x85\u2028\x9f\r"  # a carriage return: quoted in the table
     assert [(r["saturation.tau_max"], r["compensator"]) for r in rows] == [
         ("😀", "𝔸 🚀"), ("😀", ODD), ("$x^{", "𝔸 🚀"), ("$x^{", ODD)]
     assert (out / "heatmap_tracking_error.rms_0.png").is_file()

@@ -72,6 +72,18 @@ def _cell(value) -> str:
     return str(value)
 
 
+def _write_row(writer, buffer: io.StringIO, row: list) -> None:
+    """One row; a cell holding a carriage return (a label may) quoted as
+    well, which the csv module's writer does not do for a "\\n" line end,
+    so that a reader does not split the row there."""
+    cells = [str(c) for c in row]
+    if not any("\r" in c for c in cells):
+        writer.writerow(cells)
+        return
+    buffer.write(",".join('"' + c.replace('"', '""') + '"' if any(
+        x in c for x in ',"\r\n') else c for c in cells) + "\n")
+
+
 def write_table(directory: Path, spec: SweepSpec, runs: list[Run],
                 results: dict[str, dict]) -> Path:
     """Writes results.csv atomically (a temporary file renamed over it)."""
@@ -87,7 +99,7 @@ def write_table(directory: Path, spec: SweepSpec, runs: list[Run],
         row = [run.id, r["status"], *[p.label(run.values[p.path]) for p in spec.parameters]]
         row += [_cell(metric_value(metrics, c)) for c in columns]
         row += [_cell(r.get("wall_time")), capped(r.get("error") or "")]
-        writer.writerow(row)
+        _write_row(writer, buffer, row)
     target = directory / TABLE_FILE
     tmp = None
     try:
