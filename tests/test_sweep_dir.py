@@ -279,7 +279,8 @@ def test_resume_after_random_damage_agrees_and_loses_no_user_file(
     for kind, rid, name in damage:
         run_dir = out / "runs" / rid
         if kind == "remove" and run_dir.is_dir():
-            shutil.rmtree(run_dir)
+            shutil.rmtree(run_dir)  # with what the user had put there
+            user = {k: v for k, v in user.items() if not k.startswith(f"runs/{rid}/")}
         elif kind == "truncate" and (run_dir / name).is_file():
             data = (run_dir / name).read_bytes()
             (run_dir / name).write_bytes(data[: len(data) // 2])

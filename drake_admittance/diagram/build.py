@@ -75,7 +75,7 @@ from drake_admittance.diagram.assembly import (
     _add_trajectory,
     _Builder,
 )
-from drake_admittance.diagram.config_checks import validate_diagram_config
+from drake_admittance.diagram.config_checks import check_build_arguments, validate_diagram_config
 from drake_admittance.diagram.realism import (
     add_joint_friction,
     add_position_sensors,
@@ -226,9 +226,10 @@ def build_diagram(config: DiagramConfig, custom: dict[str, LeafSystem] | None = 
     configured one (see the module docstring for the port contract). The
     config is never mutated; the handles keep a copy.
     """
+    check_build_arguments(config, custom, DiagramConfig, SLOTS)
     config = copy.deepcopy(config)
     custom = dict(custom or {})
-    _check_config(config, custom)
+    config.validate()
     b = _start(config, custom)
     x0 = _initial_state(config, b)
     _add_trajectory(b)
@@ -247,13 +248,6 @@ def build_diagram(config: DiagramConfig, custom: dict[str, LeafSystem] | None = 
     _check_clearance(b, diagram, x0)
     return DiagramHandles(diagram=diagram, config=config, plant=b.plant, nominal=b.nominal,
                           systems=b.systems, loggers=loggers, x0=x0, measured=b.measured)
-
-
-def _check_config(config: DiagramConfig, custom: dict[str, LeafSystem]) -> None:
-    unknown = set(custom) - set(SLOTS)
-    if unknown:
-        raise ValueError(f"custom: unknown slot(s) {sorted(unknown)}")
-    config.validate()
 
 
 def _start(config: DiagramConfig, custom: dict[str, LeafSystem]) -> _Builder:

@@ -21,8 +21,19 @@ from pathlib import Path
 import numpy as np
 
 from drake_admittance.figures.safe_save import save_figure
-from drake_admittance.studies.spec import ROW_STATUSES, SPEC_FILE, parse_spec
+from drake_admittance.studies.checks import read_record
+from drake_admittance.studies.spec import ROW_STATUSES, SPEC_FILE, spec_from_data
 from drake_admittance.studies.table import SweepTable, load_sweep
+
+
+def _drawable(label: str) -> str:
+    """A label as matplotlib can draw it: no mathtext (``$`` escaped), and a
+    character its fonts may lack (outside the Basic Multilingual Plane, e.g.
+    an emoji) or a control character as its code point; the table keeps the
+    label as given."""
+    text = str(label).replace("$", r"\$")
+    return "".join(c if c.isprintable() and ord(c) <= 0xFFFF else f"U+{ord(c):04X}"
+                   for c in text)
 
 
 def _safe(name: str) -> str:
@@ -41,13 +52,12 @@ def save_sweep_figures(directory: str | Path) -> list[Path]:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    import yaml
 
     d = Path(directory)
-    record = yaml.safe_load((d / SPEC_FILE).read_text(encoding="utf-8"))
-    import json
-
-    spec = parse_spec(json.dumps(record["spec"]), str(d / SPEC_FILE))
+    # The recorded spec as data: a text round trip could change a label
+    # (JSON's \\u escapes of a character outside the Basic Multilingual
+    # Plane are surrogates to YAML).
+    spec = spec_from_data(read_record(d)["spec"], str(d / SPEC_FILE))
     table = load_sweep(d)
     params = [p.path for p in spec.parameters]
     fixed = {"id", "status", "wall_time", "error", *params}
@@ -99,7 +109,8 @@ def _against_parameters(d, spec, ok, col, y, params, plt) -> Path:
         if spec_p.is_axis or x is None:
             labels = [spec_p.label(v) for v in spec_p.values] if spec_p.values else \
                 sorted(set(raw))
-            labels = [lab for lab in labels if lab in set(raw)]
+            # Once each (two values may share a label), in the spec's order.
+            labels = [lab for lab in dict.fromkeys(labels) if lab in set(raw)]
             pos = {lab: i for i, lab in enumerate(labels)}
             xi = np.array([pos[v] for v in raw], dtype=float)
             ax.plot(xi, y, ".", color="tab:blue", alpha=0.5)
@@ -109,7 +120,8 @@ def _against_parameters(d, spec, ok, col, y, params, plt) -> Path:
             ax.fill_between(range(len(labels)), lo, hi, color="tab:blue", alpha=0.15,
                             label="min–max")
             ax.plot(range(len(labels)), means, "-o", color="tab:blue", label="mean")
-            ax.set_xticks(range(len(labels)), labels, rotation=30, fontsize=8)
+            ax.set_xticks(range(len(labels)), [_drawable(lab) for lab in labels], rotation=30,
+                          fontsize=8)
         else:
             ax.plot(x, y, ".", color="tab:blue", alpha=0.5)
             if len(x) >= 10:
@@ -160,10 +172,10 @@ def _heatmaps(d: Path, spec, ok: SweepTable, plt) -> list[Path]:
     h = spec.heatmap
     by_path = {p.path: p for p in spec.parameters}
     px, py = by_path[h["x"]], by_path[h["y"]]
-    xs = [px.label(v) for v in px.values]
-    ys = [py.label(v) for v in py.values]
-    facets = [by_path[h["facet"]].label(v) for v in by_path[h["facet"]].values] \
-        if h["facet"] else [None]
+    xs = list(dict.fromkeys(px.label(v) for v in px.values))  # a shared label once
+    ys = list(dict.fromkeys(py.label(v) for v in py.values))
+    facets = list(dict.fromkeys(by_path[h["facet"]].label(v) for v in
+                                by_path[h["facet"]].values)) if h["facet"] else [None]
     baseline = h["baseline"]
     shown = [f for f in facets if f != baseline] if baseline else facets
     metric_cols = [c for c in ok.columns
@@ -204,18 +216,18 @@ def _heatmaps(d: Path, spec, ok: SweepTable, plt) -> list[Path]:
             if base is not None:
                 im = ax.imshow(g, origin="lower", cmap="RdBu", vmin=vmin, vmax=vmax,
                                aspect="auto")
-                title = f"{facet}: improvement over {baseline}"
+                title = _drawable(f"{facet}: improvement over {baseline}")
             else:
                 im = ax.imshow(g, origin="lower", cmap="viridis", vmin=vmin, vmax=vmax,
                                aspect="auto")
-                title = f"{h['facet']} = {facet}" if facet is not None else col
+                title = _drawable(f"{h['facet']} = {facet}") if facet is not None else col
             for i in range(len(ys)):
                 for j in range(len(xs)):
                     if np.isfinite(g[i, j]):
                         text = f"{100 * g[i, j]:+.0f}%" if base is not None else f"{g[i, j]:.3g}"
                         ax.text(j, i, text, ha="center", va="center", fontsize=7)
-            ax.set_xticks(range(len(xs)), xs, rotation=30, fontsize=8)
-            ax.set_yticks(range(len(ys)), ys, fontsize=8)
+            ax.set_xticks(range(len(xs)), [_drawable(x) for x in xs], rotation=30, fontsize=8)
+            ax.set_yticks(range(len(ys)), [_drawable(y) for y in ys], fontsize=8)
             ax.set_xlabel(h["x"])
             ax.set_ylabel(h["y"])
             ax.set_title(title, fontsize=9)

@@ -37,6 +37,13 @@ from drake_admittance.results.store import (
     read_manifest,
     resolve_target,
 )
+from drake_admittance.studies.checks import (
+    check_out,
+    check_runs_dir,
+    check_spec,
+    read_record,
+    read_table_rows,
+)
 from drake_admittance.studies.delivery import deliver
 from drake_admittance.studies.executor import (
     CRASHED,
@@ -62,7 +69,7 @@ from drake_admittance.studies.sweep_dir import (
     write_sweep_manifest,
     write_text_atomic,
 )
-from drake_admittance.studies.table import load_sweep, write_table
+from drake_admittance.studies.table import write_table
 
 # ------------------------------------------------------------------ driver
 
@@ -99,6 +106,7 @@ def _spec_record(spec: SweepSpec, base_name: str, runs: list[Run]) -> dict:
 def prepare(spec: SweepSpec) -> tuple[str, list[Run]]:
     """The base scenario's name and the expanded, validated runs."""
     name, base = base_scenario(spec)
+    check_spec(spec, base)  # the whole spec, before it is expanded or anything runs
     return name, expand(spec, base)
 
 
@@ -117,17 +125,15 @@ def _todo(runs: list[Run], previous: dict, retry_failed: bool, results: dict) ->
 
 
 def _table_rows(out: Path) -> dict[str, dict]:
-    """The previous table's rows (run id -> status, error), or none where it
-    cannot be read: the table never makes a run done, it only keeps the
-    status of runs that left no directory (failed before simulating,
-    crashed, timed out)."""
-    try:
-        return {row["id"]: {"status": row["status"], "metrics": {},
-                            "error": row.get("error", "") or "",
-                            "wall_time": float("nan")}
-                for row in load_sweep(out).rows}
-    except Exception:  # a damaged table is rebuilt from the directories
+    """The previous table's rows (run id -> status, error): the table never
+    makes a run done, it only keeps the status of runs that left no
+    directory (failed before simulating, crashed, timed out). A table that
+    is not one this package wrote is refused (ScenarioError naming it)."""
+    if not (out / TABLE_FILE).is_file():
         return {}
+    return {row["id"]: {"status": row["status"], "metrics": {},
+                        "error": row.get("error", "") or "", "wall_time": float("nan")}
+            for row in read_table_rows(out)}  # a tampered table: ScenarioError
 
 
 def _previous(out: Path, runs: list[Run], texts: dict[str, str]) -> dict[str, dict]:
@@ -150,16 +156,11 @@ def _previous(out: Path, runs: list[Run], texts: dict[str, str]) -> dict[str, di
 
 
 def _check_resumable(out: Path, record: dict) -> None:
-    import yaml
-
-    try:
-        old = yaml.safe_load((out / SPEC_FILE).read_text(encoding="utf-8")) or {}
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
-        raise _err(str(out / SPEC_FILE), "", f"unreadable: {type(e).__name__}") from None
-    if not isinstance(old, dict) or old.get("runs") != record["runs"]:
+    old = read_record(out)
+    if old.get("runs") != record["runs"]:
         raise _err(str(out / SPEC_FILE), "runs", "the spec's runs differ from this "
                    "sweep's; resume needs the same spec (or use --overwrite)")
-    if not (out / RUNS_DIR).is_dir() or (out / RUNS_DIR).is_symlink():
+    if not check_runs_dir(out).is_dir():
         raise _err(str(out / RUNS_DIR), "--resume", "is not a directory of this sweep")
 
 
@@ -257,6 +258,7 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, *, workers: int | None = Non
     elif own and dashboard:
         check_dashboard_available()
     try:
+        check_out(out_dir)  # writable, as run's --out, before anything is written
         out = _prepare_directory(out_dir)
         with holding_lock(out):
             return _run_locked(spec, out, runs, texts, record, base_name, executor,

@@ -5,6 +5,7 @@ atomically; :func:`load_sweep` reads it back as a :class:`SweepTable`.
 from __future__ import annotations
 
 import csv
+import errno
 import io
 import json
 import math
@@ -13,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from drake_admittance.common.messages import capped
 from drake_admittance.config.scenario import (
     ScenarioError,
 )
@@ -68,6 +70,18 @@ def _cell(value) -> str:
     return str(value)
 
 
+def _write_row(writer, buffer: io.StringIO, row: list) -> None:
+    """One row; a cell holding a carriage return (a label may) quoted as
+    well, which the csv module's writer does not do for a "\\n" line end,
+    so that a reader does not split the row there."""
+    cells = [str(c) for c in row]
+    if not any("\r" in c for c in cells):
+        writer.writerow(cells)
+        return
+    buffer.write(",".join('"' + c.replace('"', '""') + '"' if any(
+        x in c for x in ',"\r\n') else c for c in cells) + "\n")
+
+
 def write_table(directory: Path, spec: SweepSpec, runs: list[Run],
                 results: dict[str, dict]) -> Path:
     """Writes results.csv atomically (a temporary file renamed over it)."""
@@ -82,9 +96,23 @@ def write_table(directory: Path, spec: SweepSpec, runs: list[Run],
         metrics = r.get("metrics") or {}
         row = [run.id, r["status"], *[p.label(run.values[p.path]) for p in spec.parameters]]
         row += [_cell(metric_value(metrics, c)) for c in columns]
-        row += [_cell(r.get("wall_time")), r.get("error", "")]
-        writer.writerow(row)
-    return write_text_atomic(Path(directory), TABLE_FILE, buffer.getvalue())
+        row += [_cell(r.get("wall_time")), capped(r.get("error") or "")]
+        _write_row(writer, buffer, row)
+    try:
+        return write_text_atomic(Path(directory), TABLE_FILE, buffer.getvalue())
+    except OSError as e:  # the stamped temporary is removed by write_text_atomic
+        raise _table_error(Path(directory) / TABLE_FILE, e) from None
+
+
+def _table_error(target: Path, e: OSError):
+    """A failed write of the table: the disk's fault (ResultsWriteError,
+    exit 1), else the directory's (OutputDirError, exit 2)."""
+    from drake_admittance.results.store import OutputDirError, ResultsWriteError
+
+    why = f"{target}: cannot write the sweep table: {e.strerror or e}"
+    if e.errno in (errno.ENOSPC, errno.EDQUOT, errno.EIO):
+        return ResultsWriteError(why)
+    return OutputDirError(why)
 
 
 class SweepTable:
