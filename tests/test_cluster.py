@@ -145,6 +145,7 @@ def test_a_sweep_on_the_cluster_brings_every_run_directory_back(cluster):
     code, err = run_main(["sweep", spec, "--out", out, "--scheduler", cluster.address,
                           "--no-figures"])
     assert code == 0, err
+    assert "Dask dashboard" not in err  # this scheduler runs without one
     rows = _rows(out)
     assert [r["status"] for r in rows] == ["ok"] * 3, rows
     for row in rows:

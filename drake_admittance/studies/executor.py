@@ -260,6 +260,13 @@ def scheduler_file_address(path: str) -> str:
     return address
 
 
+def _serves_dashboard(dask_scheduler) -> bool:
+    """Runs on the scheduler: whether it runs Dask's (bokeh) dashboard."""
+    import sys
+
+    return "distributed.dashboard.scheduler" in sys.modules
+
+
 def _kill_worker_process(dask_worker) -> None:
     """Runs on a nanny (``dask_worker`` is the Nanny): SIGKILL to its worker
     process, which the nanny then restarts, however hung the worker is."""
@@ -364,12 +371,17 @@ class Executor:
 
     @property
     def dashboard_link(self) -> str | None:
-        """The dashboard's URL, where the cluster has one."""
+        """The dashboard's URL, where the cluster runs one: the local cluster
+        with ``dashboard``; a running scheduler whose dashboard is on (every
+        scheduler serves HTTP, only one with bokeh the dashboard)."""
+        if self.client is None or (self.cluster is not None and not self.dashboard):
+            return None
         try:
-            services = self.client.scheduler_info().get("services", {})
+            if self.cluster is None and not self.client.run_on_scheduler(_serves_dashboard):
+                return None
+            return self.client.dashboard_link
         except Exception:
             return None
-        return self.client.dashboard_link if "dashboard" in services else None
 
     def close(self) -> None:
         with contextlib.suppress(Exception):
