@@ -6,6 +6,7 @@ its modules (imports inside functions included), no module over
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 import drake_admittance
@@ -107,3 +108,15 @@ def test_no_function_over_the_line_limit():
                 if node.end_lineno - first + 1 > MAX_FUNCTION_LINES:
                     long[f"{name}.{node.name}"] = node.end_lineno - first + 1
     assert not long, long
+
+
+def test_every_subpackage_is_installed():
+    """pyproject.toml lists every folder of the package (a folder left out
+    is missing from a non-editable install)."""
+    root = Path(__file__).parents[1]
+    text = (root / "pyproject.toml").read_text(encoding="utf-8")
+    listed = set(re.findall(r'^\s*"(drake_admittance(?:\.[a-z_]+)*)",\s*$', text, re.M))
+    folders = {".".join(p.parent.relative_to(root).parts)
+               for p in (root / "drake_admittance").rglob("__init__.py")}
+    assert "drake_admittance.studies" in listed
+    assert folders - listed == set()

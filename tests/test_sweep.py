@@ -274,7 +274,8 @@ def test_sigterm_cancels_the_rest_and_keeps_the_table(tmp_path):
 
 
 def test_a_hung_task_is_a_timeout_and_its_worker_restarts():
-    from drake_admittance.studies.executor import Task, sleep_task
+    from drake_admittance.studies.executor import Task
+    from drake_admittance.studies.tasks import sleep_task
 
     with Executor(1, timeout_margin=1.0) as ex:
         pid = list(ex.client.run(os.getpid).values())
@@ -290,7 +291,8 @@ def test_a_hung_task_is_a_timeout_and_its_worker_restarts():
 
 
 def test_connects_to_a_running_scheduler(executor):
-    from drake_admittance.studies.executor import Task, sleep_task
+    from drake_admittance.studies.executor import Task
+    from drake_admittance.studies.tasks import sleep_task
 
     address = executor.cluster.scheduler_address
     with Executor(scheduler=address) as remote:

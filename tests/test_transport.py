@@ -18,7 +18,8 @@ from drake_admittance.results.transport import (
     unpack,
 )
 from drake_admittance.studies.delivery import deliver, deliver_into
-from drake_admittance.studies.executor import Executor, Task, sized_results_task
+from drake_admittance.studies.executor import Executor, Task
+from drake_admittance.studies.tasks import sized_results_task
 
 
 def results_dir(path, files=None):
