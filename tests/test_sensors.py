@@ -99,3 +99,25 @@ def test_same_seed_gives_identical_logs_and_another_seed_different_ones():
     # The noise has the stated spread (a draw every period).
     noise = first.signals["tau_measured"] - first.signals["tau_applied"]
     assert 0.03 < noise[1:].std() < 0.07
+
+
+def test_a_sweep_gives_each_run_its_own_noise_seed_unless_the_spec_sets_it():
+    """The runs of a sweep over a scenario with sensors draw their noise
+    seed from their own generator (SeedSequence(seed).spawn), recorded in
+    their override; a spec that sets sensors.seed keeps it."""
+    from drake_admittance.studies.spec import parse_spec
+    from drake_admittance.studies.sweep import prepare
+
+    base = ("base: {file: baxter_admittance, overrides: {preset: study, final_time: 0.1, "
+            "transient: 0.0, sensors: {encoder_ticks_per_revolution: [16384]}}}\n"
+            "replicas: 3\nseed: %d\n")
+    params = "parameters: {observer.K_p: {values: [20.0]}}\n"
+    _, a = prepare(parse_spec(base % 5 + params))
+    _, b = prepare(parse_spec(base % 5 + params))
+    _, c = prepare(parse_spec(base % 6 + params))
+    seeds = [r.scenario.sensors.seed for r in a]
+    assert len(set(seeds)) == 3 and [r.override["sensors"]["seed"] for r in a] == seeds
+    assert seeds == [r.scenario.sensors.seed for r in b] != [r.scenario.sensors.seed for r in c]
+    fixed = "parameters: {sensors.seed: {values: [4, 9]}}\n"
+    _, d = prepare(parse_spec(base % 5 + fixed))
+    assert sorted({r.scenario.sensors.seed for r in d}) == [4, 9]

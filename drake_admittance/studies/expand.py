@@ -102,7 +102,9 @@ def _scale(current, value, path: str):
 
 def expand(spec: SweepSpec, base: Scenario) -> list[Run]:
     """The runs of ``spec``, each with its values and override, validated by
-    the scenario loader (ScenarioError naming the parameter)."""
+    the scenario loader (ScenarioError naming the parameter). A run whose
+    scenario has ``sensors`` gets a noise seed of its own from its generator
+    (in its override), unless the spec sets ``sensors.seed``."""
     import yaml
 
     axes = [p for p in spec.parameters if p.is_axis]
@@ -151,10 +153,28 @@ def expand(spec: SweepSpec, base: Scenario) -> list[Run]:
         except ScenarioError as e:
             raise _err(spec.source, _parameter_field(spec, e.field),
                        f"{e.what} (run {run_id}: {_describe(spec, values)})") from None
+        if scenario.sensors is not None and not _spec_sets_noise_seed(spec):
+            # Each run's own noise: a seed from the run's generator.
+            _set(override, ["sensors", "seed"], int(rng.integers(0, 2**31 - 1)))
+            text = yaml.safe_dump(override, default_flow_style=True)
+            scenario = apply_override(base, text, run_id, source=spec.source)
         runs.append(Run(id=run_id, values=values, override=override, scenario=scenario))
     if not runs:
         raise _err(spec.source, "parameters", "the sweep has no run")
     return runs
+
+
+def _spec_sets_noise_seed(spec: SweepSpec) -> bool:
+    """Whether the spec fixes ``sensors.seed`` itself: a parameter of it, a
+    ``sensors`` value that holds one, or the base's overrides."""
+    for p in spec.parameters:
+        if p.path == "sensors.seed":
+            return True
+        if p.path == "sensors" and any(isinstance(v, dict) and "seed" in v
+                                       for v in (p.values or [])):
+            return True
+    sensors = (spec.base_overrides or {}).get("sensors")
+    return isinstance(sensors, dict) and "seed" in sensors
 
 
 def _parameter_field(spec: SweepSpec, field_name: str) -> str:
