@@ -12,6 +12,7 @@ once written, so the driver holds the bytes of one finished task at a time.
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 from drake_admittance.results.store import OutputDirError, PendingDir, ResultsWriteError
@@ -30,6 +31,8 @@ def _take_package(result: dict) -> tuple[dict, dict | None]:
     package = result.pop("package", None)
     if package is not None:
         result["bytes"] = package_size(package)
+    elif result.get("status") == "ok":
+        result = _undelivered(result, "the task returned no files")
     return result, package
 
 
@@ -40,8 +43,6 @@ def deliver(result: dict, target: str | Path, *, overwrite: bool = False) -> dic
     files did not arrive intact or could not be written."""
     result, package = _take_package(result)
     if package is None:
-        if result.get("status") == "ok":
-            return _undelivered(result, "the task returned no files")
         return result
     try:
         pending = PendingDir(target, overwrite=overwrite)
@@ -65,14 +66,10 @@ def deliver_into(result: dict, directory: str | Path) -> dict:
     result."""
     result, package = _take_package(result)
     if package is None:
-        if result.get("status") == "ok":
-            return _undelivered(result, "the task returned no files")
         return result
     try:
         unpack(package, directory)
     except (TransportError, OSError) as e:
-        import shutil
-
         shutil.rmtree(directory, ignore_errors=True)
         return _undelivered(result, str(e))
     return result

@@ -33,6 +33,7 @@ from drake_admittance.config.scenario_file import dump_scenario
 from drake_admittance.plant.robot_files import scenario_robot_files
 from drake_admittance.results.store import (
     MANIFEST_FILE,
+    _name_some,
     check_target,
     read_manifest,
     resolve_target,
@@ -62,7 +63,6 @@ from drake_admittance.studies.sweep_dir import (
     foreign_entries,
     holding_lock,
     keep_aside,
-    name_some,
     read_sweep_manifest,
     remove_previous,
     run_state,
@@ -172,7 +172,7 @@ def _open(out: Path, record: dict, *, resume: bool, overwrite: bool) -> None:
     entries = [e for e in os.listdir(out) if e != LOCK_FILE]
     if entries and manifest is None:
         raise _err(str(out), "--out", "is a non-empty directory that does not hold a sweep "
-                   f"(no {MANIFEST_FILE}; holds {name_some(sorted(entries))}); refusing to "
+                   f"(no {MANIFEST_FILE}; holds {_name_some(sorted(entries))}); refusing to "
                    "use it")
     if entries and resume:
         _check_resumable(out, record)
@@ -180,7 +180,7 @@ def _open(out: Path, record: dict, *, resume: bool, overwrite: bool) -> None:
         foreign = foreign_entries(out, manifest)
         if foreign:
             raise _err(str(out), "--out", f"holds files that are not the previous sweep's "
-                       f"({name_some(foreign)}); refusing to replace it")
+                       f"({_name_some(foreign)}); refusing to replace it")
         remove_previous(out, manifest)
     elif entries:
         raise _err(str(out), "--out", "holds a previous sweep; pass --resume to continue "

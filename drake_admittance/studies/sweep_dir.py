@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
-import hashlib
 import json
 import os
 import re
@@ -40,11 +39,14 @@ from drake_admittance.results.store import (
     MANIFEST_FORMAT,
     OutputDirError,
     _alive,
+    _entry,
     _keep_aside,
     clean_stale,
     foreign_files,
     read_manifest,
+    temp_path,
 )
+from drake_admittance.studies.checks import read_run_metrics
 
 LOCK_FILE = ".sweep.lock"
 SWEEP_KIND = "sweep"
@@ -53,15 +55,6 @@ SWEEP_KIND = "sweep"
 _TOP_TEMP_RE = re.compile(
     r"\.(results\.csv|manifest\.json|sweep\.yaml|[^/]+\.png)\.(\d+)\.(\d+)\.[0-9a-f]{8}\.tmp")
 _RUN_ID_RE = re.compile(r"r\d{4,}")
-_NAMED = 5
-
-
-def _sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
 
 
 def read_sweep_manifest(out: Path) -> dict | None:
@@ -90,22 +83,10 @@ def write_sweep_manifest(out: Path, files: list[str], runs: list[str]) -> None:
     """Records ``files`` (top-level names) and the published ``runs``."""
     manifest = {
         "format": MANIFEST_FORMAT, "kind": SWEEP_KIND,
-        "files": {name: {"size": (out / name).stat().st_size, "sha256": _sha256(out / name)}
-                  for name in sorted(files) if (out / name).is_file()},
+        "files": {name: _entry(out / name) for name in sorted(files) if (out / name).is_file()},
         "runs": sorted(runs),
     }
     write_text_atomic(out, MANIFEST_FILE, json.dumps(manifest, indent=2) + "\n")
-
-
-def _stamp() -> str:
-    from drake_admittance.results.store import _owner
-
-    return f"{_owner()}.{os.urandom(4).hex()}"
-
-
-def temp_name(name: str) -> str:
-    """A stamped temporary name for the top-level file ``name``."""
-    return f".{name}.{_stamp()}.tmp"
 
 
 def _own_temporary(name: str) -> bool:
@@ -148,16 +129,11 @@ def foreign_entries(out: Path, manifest: dict | None) -> list[str]:
                 found += _run_entry_foreign(path, run, listed_runs)
         elif name in files and path.is_file():
             entry = files[name]
-            if path.stat().st_size != entry.get("size") or _sha256(path) != entry.get("sha256"):
+            if _entry(path) != {"size": entry.get("size"), "sha256": entry.get("sha256")}:
                 found.append(f"{name} (modified)")
         else:
             found.append(name + ("/" if path.is_dir() else ""))
     return found
-
-
-def name_some(names: list[str]) -> str:
-    shown = ", ".join(names[:_NAMED])
-    return shown + (f" and {len(names) - _NAMED} more" if len(names) > _NAMED else "")
 
 
 def remove_previous(out: Path, manifest: dict) -> None:
@@ -247,11 +223,8 @@ def run_state(run_dir: Path, scenario_text: str) -> dict | None:
         return None
     if not _same_scenario(run_dir / "scenario.yaml", scenario_text):
         return None
-    try:
-        metrics = json.loads((run_dir / "metrics.json").read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    if not isinstance(metrics, dict):
+    metrics = read_run_metrics(run_dir)
+    if metrics is None:
         return None
     run = metrics.get("run") if isinstance(metrics.get("run"), dict) else {}
     wall = run.get("total_wall_time") or run.get("wall_time")
@@ -272,7 +245,7 @@ def write_text_atomic(out: Path, name: str, text: str) -> Path:
     target = out / name
     if target.is_symlink():
         raise OutputDirError(f"{target}: is a symlink; refusing to write through it")
-    tmp = out / temp_name(name)
+    tmp = temp_path(target, "tmp")
     try:
         with open(tmp, "x", encoding="utf-8", newline="") as f:
             f.write(text)
@@ -280,3 +253,4 @@ def write_text_atomic(out: Path, name: str, text: str) -> Path:
     finally:
         tmp.unlink(missing_ok=True)
     return target
+
