@@ -74,9 +74,9 @@ def _rows(handles, root) -> dict:
         rows["observer sample"] = lambda: observer._write_sampled_update(
             observer_context, state.get_mutable_value(0), state.get_mutable_value(1))
         x = np.array(observer.GetInputPort("x").Eval(observer_context))
-        n = observer._n
-        D = observer._model.mass_matrix(x[:n])
-        rows["observer model terms"] = lambda: observer._model.sample_terms(x, D, 1e-3)
+        q, v = x.reshape(2, -1)
+        D = observer._model.mass_matrix(q)
+        rows["observer model terms"] = lambda: observer._model.sample_terms(q, v, D, 1e-3)
     source = handles.systems.get("external_torque")
     if source is not None:
         t = root.get_time()

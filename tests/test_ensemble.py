@@ -10,10 +10,8 @@ import pytest
 from drake_admittance.controllers.adaptive_nn import AdaptiveNNConfig, AdaptiveNNController
 from drake_admittance.ensemble.controller import EnsembleNNController
 from drake_admittance.ensemble.diagram import build_ensemble, check_members
-from drake_admittance.ensemble.external_torque import EnsembleLinearStateTorque
-from drake_admittance.ensemble.nominal import EnsembleNominalModel
-from drake_admittance.ensemble.observer import EnsembleMomentumObserver
 from drake_admittance.ensemble.plant import make_ensemble_nominal_plant
+from drake_admittance.plant.ensemble_nominal import EnsembleNominalModel
 from drake_admittance.plant.nominal_model import NominalModel
 from drake_admittance.plant.robot_plant import (
     BAXTER,
@@ -74,16 +72,15 @@ def test_nominal_terms_of_all_members_from_one_plant(models):
     rng = np.random.default_rng(0)
     q, v = _states(rng, 3, at_rest=1)
     p, coriolis_t, G = batched.observer_terms(q, v)
-    D_previous = batched.mass_matrices(q + 1e-3 * v)
+    D_previous = batched.mass_matrix(q + 1e-3 * v)
     p_s, g_s, D_s = batched.sample_terms(q, v, D_previous, H)
     for k, single in enumerate(singles):
         for got, expected in zip((p[k], coriolis_t[k], G[k]),
                                  single.observer_terms(q[k], v[k]), strict=True):
             _close(got, expected)
         _close(batched.damping[k], single.damping)
-        x = np.concatenate([q[k], v[k]])
         for got, expected in zip((p_s[k], g_s[k], D_s[k]),
-                                 single.sample_terms(x, D_previous[k], H), strict=True):
+                                 single.sample_terms(q[k], v[k], D_previous[k], H), strict=True):
             _close(got, expected)
     assert not np.array_equal(D_s[0], D_s[1])  # the members' models differ
 
@@ -165,7 +162,7 @@ def test_batched_observer_equals_three_single_observers(models, mode, hold):
                                       coriolis_transpose=mode) for k in range(3)]
     singles = [MomentumObserver(m, c, sample_period=H, hold_applied_torque=hold)
                for m, c in zip(singles_model, configs, strict=True)]
-    batched = EnsembleMomentumObserver(batched_model, configs, H, hold_applied_torque=hold)
+    batched = MomentumObserver(batched_model, configs, H, hold_applied_torque=hold)
     contexts = [s.CreateDefaultContext() for s in singles]
     context = batched.CreateDefaultContext()
     rng = np.random.default_rng(2)
@@ -203,7 +200,7 @@ def test_batched_external_torque_equals_three_single_sources():
     configs = [LinearStateTorque(a=[0.3 + k], b=[0.2 * k], t_on=0.1 * k, t_off=0.1 * k + 0.15)
                for k in range(3)]
     singles = [ExternalTorqueSource(N, c) for c in configs]
-    batched = EnsembleLinearStateTorque(N, configs)
+    batched = ExternalTorqueSource(N, configs)
     rng = np.random.default_rng(3)
     context = batched.CreateDefaultContext()
     contexts = [s.CreateDefaultContext() for s in singles]

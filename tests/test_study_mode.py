@@ -271,8 +271,7 @@ def test_sample_difference_of_mass_matrices_against_autodiff():
         return model.kinetic_energy_gradient(q(t), v(t)) - model.gravity(q(t))
 
     for t in (0.3, 1.0, 2.2, 4.0):
-        p, g_sampled, D = model.sample_terms(
-            np.concatenate([q(t), v(t)]), model.mass_matrix(q(t - H)), H)
+        p, g_sampled, D = model.sample_terms(q(t), v(t), model.mass_matrix(q(t - H)), H)
         np.testing.assert_allclose(D, model.mass_matrix(q(t)), rtol=1e-14)
         np.testing.assert_allclose(p, D @ v(t), rtol=1e-14)
         # Cᵀq̇ of the sampled terms (they are Cᵀq̇ − G − Bq̇).
@@ -295,7 +294,7 @@ def test_sample_terms_are_the_separate_model_terms(baxter_model):
         D_previous = m.mass_matrix(q - H * v)
         D = m.mass_matrix(q)
         g = ((D - D_previous) @ v) / H - m.coriolis(q, v) - m.gravity(q) - m.damping * v
-        p_fast, g_fast, D_fast = m.sample_terms(x, D_previous, H)
+        p_fast, g_fast, D_fast = m.sample_terms(q, v, D_previous, H)
         np.testing.assert_allclose(D_fast, D, rtol=1e-14)
         np.testing.assert_allclose(p_fast, D @ v, rtol=1e-13, atol=1e-13)
         np.testing.assert_allclose(g_fast, g, rtol=1e-11, atol=1e-10 * np.abs(g).max())

@@ -44,17 +44,16 @@ from drake_admittance.controllers.adaptive_nn import AdaptiveNNConfig
 from drake_admittance.diagram.signals import logged_wires
 from drake_admittance.ensemble.admittance import EnsembleJointAdmittance, side_by_side
 from drake_admittance.ensemble.controller import EnsembleNNController
-from drake_admittance.ensemble.external_torque import EnsembleLinearStateTorque
-from drake_admittance.ensemble.nominal import EnsembleNominalModel, member_instances
-from drake_admittance.ensemble.observer import EnsembleMomentumObserver
 from drake_admittance.ensemble.plant import (
     EnsemblePlant,
     add_ensemble_plant,
     make_ensemble_nominal_plant,
 )
+from drake_admittance.plant.ensemble_nominal import EnsembleNominalModel, member_instances
 from drake_admittance.systems.admittance import AdmittanceConfig
+from drake_admittance.systems.external_torque import ExternalTorqueSource
 from drake_admittance.systems.gravity_compensation import GravityCompensation
-from drake_admittance.systems.momentum_observer import MomentumObserverConfig
+from drake_admittance.systems.momentum_observer import MomentumObserver, MomentumObserverConfig
 from drake_admittance.systems.saturation import SaturationConfig, add_saturation
 from drake_admittance.systems.trajectory import (
     SinusoidTerm,
@@ -227,7 +226,7 @@ def build_ensemble(members: list) -> EnsembleHandles:
         tau_applied = gravity.GetOutputPort("tau_applied")
     b.wires["tau_applied"] = tau_applied
     b.builder.Connect(tau_applied, mbp.get_actuation_input_port())
-    observer = b.add("observer", EnsembleMomentumObserver(
+    observer = b.add("observer", MomentumObserver(
         nominal, [c.observer for c in members], h, hold_applied_torque=True))
     b.builder.Connect(b.wires["x"], observer.GetInputPort("x"))
     b.builder.Connect(tau_applied, observer.GetInputPort("tau_applied"))
@@ -257,7 +256,7 @@ def _add_external_torque(b: _Wiring, members, plant: EnsemblePlant, n: int) -> N
     b.builder.Connect(applied.get_output_port(),
                       mbp.get_applied_generalized_force_input_port())
     if members[0].external_torque is not None:
-        source = b.add("external_torque", EnsembleLinearStateTorque(
+        source = b.add("external_torque", ExternalTorqueSource(
             n, [c.external_torque for c in members]))
         b.builder.Connect(b.wires["x"], source.get_input_port())
         b.builder.Connect(source.get_output_port(), applied.get_input_port())

@@ -117,11 +117,29 @@ class JointFrictionConfig:
 
 
 class FrictionLaw:
-    """τ_f(q̇) of a validated :class:`JointFrictionConfig` for n joints."""
+    """τ_f(q̇) of a validated :class:`JointFrictionConfig` for n joints, or
+    of a list of K of them: the laws of K members side by side, every
+    parameter an array (K, n) (scalars (K, 1)), evaluated at velocities
+    (K, n). The members share the ``model`` (ValueError naming
+    ``{where}.model`` otherwise)."""
 
-    def __init__(self, config: JointFrictionConfig, n: int):
-        self.model = config.model
+    def __init__(self, config: JointFrictionConfig | list[JointFrictionConfig], n: int,
+                 where: str = "friction"):
+        configs = config if isinstance(config, list) else [config]
+        self.model = configs[0].model
+        if any(c.model != self.model for c in configs):
+            raise ValueError(f"{where}.model: must be the same for every member")
         self.n = n
+        if isinstance(config, list):
+            laws = [FrictionLaw(c, n) for c in configs]
+            names = (("coulomb", "viscous", "stribeck_level", "stribeck_velocity")
+                     if self.model == "coulomb_viscous" else ("phi1", "phi2", "phi3", "offset"))
+            for name in names:
+                setattr(self, name, np.array([getattr(law, name) for law in laws]))
+            if self.model == "coulomb_viscous":
+                self.v_reg = np.array([[law.v_reg] for law in laws])
+                self.has_stribeck = any(law.has_stribeck for law in laws)
+            return
         s = float(config.scale)
         if self.model == "coulomb_viscous":
             self.coulomb = s * per_joint(config.coulomb, n)
@@ -140,7 +158,8 @@ class FrictionLaw:
             self.offset = self.phi1 / (1.0 + np.exp(-self.phi2 * self.phi3))
 
     def __call__(self, v: np.ndarray) -> np.ndarray:
-        """τ_f at joint velocities ``v`` [n, rad/s] (or [N, n]) [N·m]."""
+        """τ_f at joint velocities ``v`` [n, rad/s] (or [N, n]; [K, n] for
+        K members) [N·m]."""
         v = np.asarray(v, dtype=float)
         if self.model == "coulomb_viscous":
             level = self.coulomb
@@ -158,7 +177,8 @@ class FrictionLaw:
         return 0.25 * self.phi1 * self.phi2
 
     def symbolic(self, v: list[Variable]) -> list:
-        """τ_f as pydrake.symbolic expressions of the velocity variables."""
+        """τ_f as pydrake.symbolic expressions of the velocity variables
+        (a law of one config)."""
         out = []
         for i, vi in enumerate(v):
             if self.model == "coulomb_viscous":

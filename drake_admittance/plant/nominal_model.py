@@ -54,6 +54,10 @@ class NominalModel:
         self._set(q)
         return self.plant.CalcMassMatrix(self._context)
 
+    def momentum(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """p = D(q) q̇ [N·m·s]."""
+        return self.mass_matrix(q) @ v
+
     def coriolis(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """C(q, q̇) q̇ [N·m]: Drake's bias term with gravity excluded."""
         self._set(q, v)
@@ -100,9 +104,9 @@ class NominalModel:
         D_dot_v = ((D_plus - D_minus) @ v) * (speed / (2.0 * eps))
         return p, D_dot_v - C_v, G
 
-    def sample_terms(self, x: np.ndarray, D_previous: np.ndarray, dt: float
+    def sample_terms(self, q: np.ndarray, v: np.ndarray, D_previous: np.ndarray, dt: float
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(p, Cᵀ q̇ − G − B q̇, D(q)) at one state x = [q, q̇] of a sampled
+        """(p, Cᵀ q̇ − G − B q̇, D(q)) at one state (q, q̇) of a sampled
         trajectory, with Ḋ ≈ (D(q) − D_previous)/dt, the backward difference
         of the mass matrices of two successive samples dt apart, instead of
         the two extra mass matrices of :meth:`observer_terms`: one mass
@@ -122,11 +126,10 @@ class NominalModel:
             Ḋ q̇ ≈ (D(q) q̇ − D_previous q̇) / dt.
         """
         plant, context, forces = self.plant, self._context, self._forces
-        plant.SetPositionsAndVelocities(context, x)
+        plant.SetPositionsAndVelocities(context, np.concatenate([q, v]))
         D = plant.CalcMassMatrix(context)
         plant.CalcForceElementsContribution(context, forces)
         bias = plant.CalcInverseDynamics(context, self._zero_acceleration, forces)
-        v = x[self.n:]
         p = D @ v
         g = np.subtract(p, D_previous @ v)
         g /= dt

@@ -5,6 +5,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from drake_admittance.common.member_axis import (
+    joint_values,
+    member_configs,
+    same_for_all,
+    scalar_values,
+)
 from drake_admittance.common.validation import allow_inf, per_joint
 
 
@@ -79,52 +85,83 @@ class ExternalTorqueSource(LeafSystem):
     The torque acts for t_on ≤ t < t_off and is zero otherwise. The linear
     law reads the plant state, the others depend on time only.
 
-    Ports (n joints): input ``x`` [2n] (plant state); output ``tau_ext``
-    [n, N·m], the generalized force on the robot (same sign convention as
+    Members: ``config`` is one config (one robot) or a list of K, the
+    sources of K members on a leading member axis, each with its own
+    numbers and window; the members share the kind of law (ValueError
+    naming ``external_torque`` otherwise). The state is read only while
+    some member's window is open.
+
+    Ports (K members of n joints, member-major: entry k n + i is joint i of
+    member k; K = 1 for one config): input ``x`` [2Kn] (plant state: q of
+    every member, then q̇ of every member); output ``tau_ext`` [Kn, N·m],
+    the generalized force on the robot (same sign convention as
     MomentumObserver).
     """
 
-    def __init__(self, n: int, config: ExternalTorqueConfig):
+    def __init__(self, n: int, config: ExternalTorqueConfig | list[ExternalTorqueConfig]):
         super().__init__()
-        self._n = n
-        self._config = config
-        self._x = self.DeclareVectorInputPort("x", 2 * n)
-        self._reads_state = isinstance(config, LinearStateTorque)
+        configs, stacked = member_configs(config, "external_torque")
+        kind = same_for_all([type(c) for c in configs], "external_torque")
+        self._n, self._K = n, len(configs)
+        self._shape = (self._K, n) if stacked else (n,)
+        self._kind = kind
+        self._x = self.DeclareVectorInputPort("x", 2 * self._K * n)
+        # The windows: floats for one config, (K, 1) for K.
+        self._t_on = scalar_values([c.t_on for c in configs], stacked)
+        self._t_off = scalar_values([c.t_off for c in configs], stacked)
+        self._first = float(np.min(self._t_on))
+        self._last = float(np.max(self._t_off))
+        self._zeros = np.zeros(self._shape)
+        self._reads_state = kind is LinearStateTorque
         if self._reads_state:
-            self._a = per_joint(config.a, n)
-            self._b = per_joint(config.b, n)
+            self._a = joint_values([c.a for c in configs], n, stacked)
+            self._b = joint_values([c.b for c in configs], n, stacked)
             prerequisites = {self.time_ticket(), self.input_port_ticket(self._x.get_index())}
-        elif isinstance(config, ConstantTorque):
-            self._value = per_joint(config.value, n)
+        elif kind is ConstantTorque:
+            self._value = joint_values([c.value for c in configs], n, stacked)
             prerequisites = {self.time_ticket()}
-        elif isinstance(config, SinusoidalTorque):
-            self._amp = per_joint(config.amplitude, n)
-            self._freq = per_joint(config.frequency, n)
+        elif kind is SinusoidalTorque:
+            self._amp = joint_values([c.amplitude for c in configs], n, stacked)
+            self._freq = joint_values([c.frequency for c in configs], n, stacked)
             prerequisites = {self.time_ticket()}
         else:
-            raise TypeError(f"unknown external torque type {type(config).__name__}")
-        self.DeclareVectorOutputPort("tau_ext", n, self._calc, prerequisites_of_calc=prerequisites)
+            raise TypeError(f"unknown external torque type {kind.__name__}")
+        self.DeclareVectorOutputPort("tau_ext", self._K * n, self._calc,
+                                     prerequisites_of_calc=prerequisites)
 
-    def acts_at(self, t: float) -> bool:
-        """Whether t is in the window t_on ≤ t < t_off where the torque acts."""
-        return self._config.t_on <= t < self._config.t_off
+    @property
+    def num_members(self) -> int:
+        return self._K
+
+    def acts_at(self, t: float) -> bool | np.ndarray:
+        """Whether t is in the window t_on ≤ t < t_off where the torque
+        acts: a bool for one config, per member (K, 1) for K."""
+        return (self._t_on <= t) & (t < self._t_off)
 
     def torque(self, t: float, x: np.ndarray | None) -> np.ndarray:
-        """τ_ext at time t and plant state x (x unused outside the window
-        and by the laws of time only)."""
-        c = self._config
-        n = self._n
-        if not self.acts_at(t):
-            return np.zeros(n)
+        """τ_ext at time t and plant state x, of shape (n,) for one config
+        or (K, n) for K (x unused outside every window and by the laws of
+        time only)."""
+        if not self._first <= t < self._last:
+            return self._zeros.copy()
+        active = self.acts_at(t)
+        if not np.any(active):
+            return self._zeros.copy()
         if self._reads_state:
-            return self._a * x[n:] + self._b * x[:n]
-        if isinstance(c, ConstantTorque):
-            return self._value.copy()
-        return self._amp * np.sin(self._freq * (t - c.t_on))
+            q, v = np.asarray(x, dtype=float).reshape((2,) + self._shape)
+            tau = self._a * v + self._b * q
+        elif self._kind is ConstantTorque:
+            tau = self._value.copy()
+        else:
+            tau = self._amp * np.sin(self._freq * (t - self._t_on))
+        if self._K > 1:
+            tau = np.where(active, tau, 0.0)
+        return tau
 
     def _calc(self, context, output) -> None:
-        # The state only where the linear law acts: outside its window the
-        # torque is zero and the input is not evaluated.
+        # The state only where the linear law acts: outside every window
+        # the torque is zero and the input is not evaluated.
         t = context.get_time()
-        x = self._x.Eval(context) if self._reads_state and self.acts_at(t) else None
-        output.SetFromVector(self.torque(t, x))
+        reads = self._reads_state and self._first <= t < self._last and np.any(self.acts_at(t))
+        x = self._x.Eval(context) if reads else None
+        output.SetFromVector(self.torque(t, x).reshape(-1))

@@ -1,12 +1,12 @@
 """The nominal model's terms for every member of an ensemble from one call.
 
-The members' nominal robots are the model instances of one plant
-(:func:`plant.make_ensemble_nominal_plant`), so its mass matrix is
+The members' nominal robots are the model instances ``member{k}::…`` of
+one plant (``ensemble.plant.make_ensemble_nominal_plant``), so its mass matrix is
 block-diagonal and its bias, gravity and inverse-dynamics terms are the
 members' terms side by side. Each method here is the batched form of the
 :class:`plant.nominal_model.NominalModel` method of the same name, with
 arrays of shape (K, n) (K members, n joints) and (K, n, n) for mass
-matrices.
+matrices: the same signatures, so that the momentum observer takes either.
 """
 
 from __future__ import annotations
@@ -47,10 +47,14 @@ class EnsembleNominalModel:
         K, n, k = self.num_members, self.n, self._members
         return M.reshape(K, n, K, n)[k, :, k, :]
 
-    def mass_matrices(self, q: np.ndarray) -> np.ndarray:
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """D(q_k) per member (K, n, n) for positions q (K, n)."""
         self.plant.SetPositions(self._context, q.reshape(-1))
         return self.blocks(self.plant.CalcMassMatrix(self._context))
+
+    def momentum(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """p = D(q_k) q̇_k per member (K, n)."""
+        return _times(self.mass_matrix(q), v)
 
     def observer_terms(self, q: np.ndarray, v: np.ndarray
                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
