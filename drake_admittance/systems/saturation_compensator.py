@@ -1,11 +1,16 @@
 """Auxiliary system that compensates actuator saturation (eqs. 29–30)."""
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from drake_admittance.common.member_axis import (
+    joint_values,
+    member_configs,
+    same_for_all,
+    scalar_values,
+)
 from drake_admittance.common.validation import (
     choices,
     per_joint,
@@ -52,9 +57,16 @@ class SaturationCompensatorConfig:
         require_positive(self.return_rate, f"{where}.return_rate")
 
 
-def _smoothstep(u: float) -> float:
-    u = min(max(u, 0.0), 1.0)
+def _smoothstep(u):
+    u = np.clip(u, 0.0, 1.0)
     return u * u * (3.0 - 2.0 * u)
+
+
+def _dot(a: np.ndarray, b: np.ndarray):
+    """a · b per member: a float for vectors (n,), (K, 1) for (K, n)."""
+    if a.ndim == 1:
+        return a @ b
+    return np.einsum("ki,ki->k", a, b)[:, None]
 
 
 class SaturationCompensator(LeafSystem):
@@ -98,60 +110,80 @@ class SaturationCompensator(LeafSystem):
 
     **"anti_windup".** ξ̇ = −K_ξ ξ + Δτ everywhere (no ball).
 
-    Ports (n joints): inputs ``e_v`` [n, rad/s], ``delta_tau`` [n, N·m];
-    output ``xi`` [n, N·m], which depends only on the state.
+    Members: ``config`` is one config (one robot) or a list of K, the
+    compensators of K members on a leading member axis (ξ, e_v, Δτ of shape
+    (K, n), ‖ξ‖ per member), each with its own K_ξ, μ, boundary fraction
+    and return rate; the members share the ``law`` (ValueError naming
+    ``compensator.law`` otherwise).
 
-    State: ``xi`` [n], ξ(0) = 0.
+    Ports (K members of n joints, member-major: entry k n + i is joint i of
+    member k; K = 1 for one config): inputs ``e_v`` [Kn, rad/s],
+    ``delta_tau`` [Kn, N·m]; output ``xi`` [Kn, N·m], which depends only on
+    the state.
+
+    State: ``xi`` [Kn], ξ(0) = 0.
     """
 
-    def __init__(self, n: int, config: SaturationCompensatorConfig):
+    def __init__(self, n: int,
+                 config: SaturationCompensatorConfig | list[SaturationCompensatorConfig]):
         super().__init__()
-        self._n = n
-        self._law = config.law
-        self._K_xi = per_joint(config.K_xi, n)
-        self._mu = float(config.mu)
-        self._w = float(config.boundary_fraction)
-        self._lambda = float(config.return_rate)
-        self._e_v = self.DeclareVectorInputPort("e_v", n)
-        self._delta_tau = self.DeclareVectorInputPort("delta_tau", n)
-        self.DeclareContinuousState(n)
+        configs, stacked = member_configs(config, "compensator")
+        self._n, self._K = n, len(configs)
+        self._shape = (self._K, n) if stacked else (n,)
+        self._law = same_for_all([c.law for c in configs], "compensator.law")
+        self._K_xi = joint_values([c.K_xi for c in configs], n, stacked)
+        # Floats for one config, (K, 1) for K.
+        self._mu = scalar_values([c.mu for c in configs], stacked)
+        self._w = scalar_values([c.boundary_fraction for c in configs], stacked)
+        self._lambda = scalar_values([c.return_rate for c in configs], stacked)
+        Kn = self._K * n
+        self._e_v = self.DeclareVectorInputPort("e_v", Kn)
+        self._delta_tau = self.DeclareVectorInputPort("delta_tau", Kn)
+        self.DeclareContinuousState(Kn)
         self.DeclareVectorOutputPort(
-            "xi", n, self._calc_xi, prerequisites_of_calc={self.xc_ticket()}
+            "xi", Kn, self._calc_xi, prerequisites_of_calc={self.xc_ticket()}
         )
+
+    @property
+    def num_members(self) -> int:
+        return self._K
 
     @property
     def law(self) -> str:
         return self._law
 
     @property
-    def mu(self) -> float:
+    def mu(self) -> float | np.ndarray:
+        """μ: a float for one config, per member (K, 1) for K."""
         return self._mu
 
     def _calc_xi(self, context, output) -> None:
         output.SetFromVector(context.get_continuous_state_vector().value())
 
     def xi_dot(self, xi: np.ndarray, e_v: np.ndarray, delta_tau: np.ndarray) -> np.ndarray:
-        """The right-hand side ξ̇ for given ξ, e_v and Δτ."""
+        """The right-hand side ξ̇ for given ξ, e_v and Δτ (each (n,), or
+        (K, n) for K members)."""
         f = -self._K_xi * xi + delta_tau
         if self._law == "anti_windup":
             return f
-        rho = math.sqrt(xi @ xi)  # ‖ξ‖, as np.linalg.norm computes it
+        rho = np.sqrt(_dot(xi, xi))  # ‖ξ‖ per member, as np.linalg.norm computes it
         mu = self._mu
         if self._law == "paper_literal":
-            if rho <= mu:
-                return f
-            g = (abs(e_v @ delta_tau) + 0.5 * delta_tau @ delta_tau) / max(rho * rho, mu * mu)
-            return f - g * xi
-        # "paper": the sliding motion on the sphere, see the class docstring.
-        if rho == 0.0:
-            return f
-        xi_hat = xi / rho
+            g = (np.abs(_dot(e_v, delta_tau)) + _dot(0.5 * delta_tau, delta_tau)) / np.maximum(
+                rho * rho, mu * mu)
+            return np.where(rho <= mu, f, f - g * xi)
+        # "paper": the sliding motion on the sphere, see the class docstring;
+        # f where ξ = 0.
+        at_zero = rho == 0.0
+        xi_hat = xi / np.where(at_zero, 1.0, rho)
         sigma = _smoothstep((rho - (1.0 - self._w) * mu) / (self._w * mu))
-        outward = max(float(xi_hat @ f), 0.0)
-        return f - (sigma * outward + self._lambda * max(rho - mu, 0.0)) * xi_hat
+        outward = np.maximum(_dot(xi_hat, f), 0.0)
+        slide = f - (sigma * outward + self._lambda * np.maximum(rho - mu, 0.0)) * xi_hat
+        return np.where(at_zero, f, slide)
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
-        xi = context.get_continuous_state_vector().value()
-        derivatives.get_mutable_vector().SetFromVector(
-            self.xi_dot(xi, self._e_v.Eval(context), self._delta_tau.Eval(context))
-        )
+        shape = self._shape
+        xi = context.get_continuous_state_vector().value().reshape(shape)
+        xi_dot = self.xi_dot(xi, self._e_v.Eval(context).reshape(shape),
+                             self._delta_tau.Eval(context).reshape(shape))
+        derivatives.get_mutable_vector().SetFromVector(xi_dot.reshape(-1))
