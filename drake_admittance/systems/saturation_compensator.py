@@ -1,5 +1,6 @@
 """Auxiliary system that compensates actuator saturation (eqs. 29–30)."""
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -58,15 +59,36 @@ class SaturationCompensatorConfig:
 
 
 def _smoothstep(u):
-    u = np.clip(u, 0.0, 1.0)
+    u = _minimum(_maximum(u, 0.0), 1.0)
     return u * u * (3.0 - 2.0 * u)
 
+
+# The scalar operations of the law on the member axis: per member arrays
+# (K, 1) for K members, Python floats for one (as fast as the builtins).
 
 def _dot(a: np.ndarray, b: np.ndarray):
     """a · b per member: a float for vectors (n,), (K, 1) for (K, n)."""
     if a.ndim == 1:
-        return a @ b
+        return float(a @ b)
     return np.einsum("ki,ki->k", a, b)[:, None]
+
+
+def _sqrt(a):
+    return np.sqrt(a) if isinstance(a, np.ndarray) else math.sqrt(a)
+
+
+def _maximum(a, b):
+    return np.maximum(a, b) if isinstance(a, np.ndarray) else max(a, b)
+
+
+def _minimum(a, b):
+    return np.minimum(a, b) if isinstance(a, np.ndarray) else min(a, b)
+
+
+def _where(condition, a, b):
+    if isinstance(condition, np.ndarray):
+        return np.where(condition, a, b)
+    return a if condition else b
 
 
 class SaturationCompensator(LeafSystem):
@@ -166,20 +188,20 @@ class SaturationCompensator(LeafSystem):
         f = -self._K_xi * xi + delta_tau
         if self._law == "anti_windup":
             return f
-        rho = np.sqrt(_dot(xi, xi))  # ‖ξ‖ per member, as np.linalg.norm computes it
+        rho = _sqrt(_dot(xi, xi))  # ‖ξ‖ per member, as np.linalg.norm computes it
         mu = self._mu
         if self._law == "paper_literal":
-            g = (np.abs(_dot(e_v, delta_tau)) + _dot(0.5 * delta_tau, delta_tau)) / np.maximum(
+            g = (abs(_dot(e_v, delta_tau)) + _dot(0.5 * delta_tau, delta_tau)) / _maximum(
                 rho * rho, mu * mu)
-            return np.where(rho <= mu, f, f - g * xi)
+            return _where(rho <= mu, f, f - g * xi)
         # "paper": the sliding motion on the sphere, see the class docstring;
         # f where ξ = 0.
         at_zero = rho == 0.0
-        xi_hat = xi / np.where(at_zero, 1.0, rho)
+        xi_hat = xi / _where(at_zero, 1.0, rho)
         sigma = _smoothstep((rho - (1.0 - self._w) * mu) / (self._w * mu))
-        outward = np.maximum(_dot(xi_hat, f), 0.0)
-        slide = f - (sigma * outward + self._lambda * np.maximum(rho - mu, 0.0)) * xi_hat
-        return np.where(at_zero, f, slide)
+        outward = _maximum(_dot(xi_hat, f), 0.0)
+        slide = f - (sigma * outward + self._lambda * _maximum(rho - mu, 0.0)) * xi_hat
+        return _where(at_zero, f, slide)
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
         shape = self._shape
