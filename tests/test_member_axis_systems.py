@@ -309,3 +309,20 @@ def test_members_of_a_compensator_share_its_law():
     configs[1].law = "anti_windup"
     with pytest.raises(ValueError, match=r"^compensator\.law: must be the same"):
         SaturationCompensator(N, configs)
+
+
+@pytest.mark.parametrize("model", ["coulomb_viscous", "gaz_sigmoid"])
+def test_friction_law_of_three_members_equals_three_laws(model):
+    """Elementwise operations only: exact."""
+    from drake_admittance.friction.joint_friction import FrictionLaw
+
+    configs = [_friction_law(model, k) for k in range(K)]
+    v = np.random.default_rng(15).uniform(-0.3, 0.3, (K, N))
+    batched = FrictionLaw(configs, N)(v)
+    for k, c in enumerate(configs):
+        np.testing.assert_array_equal(batched[k], FrictionLaw(c, N)(v[k]))
+    assert not np.array_equal(batched[0], batched[1])
+    configs[1] = _friction_law("gaz_sigmoid" if model == "coulomb_viscous" else
+                               "coulomb_viscous", 1)
+    with pytest.raises(ValueError, match=r"^observer\.friction\.model: must be the same"):
+        FrictionLaw(configs, N, where="observer.friction")
