@@ -175,6 +175,7 @@ class MomentumObserver(LeafSystem):
         self._K = K if stacked else 1
         if len(configs) != self._K:
             raise ValueError(f"observer: {len(configs)} configs for {self._K} members")
+        self._stacked = stacked
         self._shape = (K, n) if stacked else (n,)
         mode = same_for_all([c.coriolis_transpose for c in configs],
                             "observer.coriolis_transpose")
@@ -238,8 +239,17 @@ class MomentumObserver(LeafSystem):
 
     def _split(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q, q̇) of a plant state, each of the model's shape."""
-        q, v = np.asarray(x, dtype=float).reshape((2,) + self._shape)
-        return q, v
+        Kn = self._K * self._n
+        x = np.asarray(x, dtype=float)
+        return self._view(x[:Kn]), self._view(x[Kn:])
+
+    def _view(self, flat: np.ndarray) -> np.ndarray:
+        """Kn entries as the model's shape (K, n); themselves for one robot."""
+        return flat.reshape(self._shape) if self._stacked else flat
+
+    def _flat(self, a: np.ndarray) -> np.ndarray:
+        """An array of the model's shape as Kn entries."""
+        return a.reshape(-1) if self._stacked else a
 
     def momentum(self, x: np.ndarray) -> np.ndarray:
         """p = D(q) q̇ of the nominal model at plant state x (the model's shape)."""
@@ -289,11 +299,11 @@ class MomentumObserver(LeafSystem):
             out[self._D_start:] = D.reshape(-1)
         else:
             p, g = self._momentum_and_model_terms(q, v)
-        out[:Kn] = p_hat.reshape(-1)
-        out[Kn:2 * Kn] = p.reshape(-1)
-        out[2 * Kn:3 * Kn] = g.reshape(-1)
+        out[:Kn] = self._flat(p_hat)
+        out[Kn:2 * Kn] = self._flat(p)
+        out[2 * Kn:3 * Kn] = self._flat(g)
         out[self._t_index] = t
-        r = estimate.reshape(self._shape)
+        r = self._view(estimate)
         np.subtract(p, p_hat, out=r)
         r *= self._K_p
 
@@ -301,13 +311,13 @@ class MomentumObserver(LeafSystem):
         """Writes into ``out`` and ``estimate`` the state after the sampling
         event at the context's time: eq. (23) over the past period, then the
         new sample."""
-        Kn, shape = self._K * self._n, self._shape
+        Kn = self._K * self._n
         held = context.get_discrete_state(self._held_index).value()
-        p_hat, p, g = (held[i * Kn:(i + 1) * Kn].reshape(shape) for i in range(3))
-        t_last = held[self._t_index]
+        p_hat, p = self._view(held[:Kn]), self._view(held[Kn:2 * Kn])
+        g, t_last = self._view(held[2 * Kn:3 * Kn]), held[self._t_index]
         t = context.get_time()
-        tau = (held[self._tau_start:self._tau_start + Kn] if self._hold_tau
-               else self._tau.Eval(context)).reshape(shape)
+        tau = self._view(held[self._tau_start:self._tau_start + Kn] if self._hold_tau
+                         else self._tau.Eval(context))
         if self._sample_difference:
             p_hat_now = self._p_hat_after(p_hat, p, g, tau, t - t_last)
         else:
@@ -355,21 +365,21 @@ class MomentumObserver(LeafSystem):
             context.SetDiscreteState(self._held_index, sample)
             context.SetDiscreteState(self._estimate_index, estimate)
         else:
-            context.SetContinuousState(p0.reshape(-1))
+            context.SetContinuousState(self._flat(p0))
 
     def _terms(self, context) -> tuple[np.ndarray, np.ndarray]:
         """(g(x), r = K_p (p(x) − p̂)) at this context (continuous time),
         of the model's shape."""
         p, g = self._momentum_and_model_terms(*self._split(self._x.Eval(context)))
-        p_hat = context.get_continuous_state_vector().value().reshape(self._shape)
+        p_hat = self._view(context.get_continuous_state_vector().value())
         return g, self._K_p * (p - p_hat)
 
     def _calc_estimate(self, context, output) -> None:
-        output.SetFromVector(self._terms_cache.Eval(context)[1].reshape(-1))
+        output.SetFromVector(self._flat(self._terms_cache.Eval(context)[1]))
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
         if self._sample_period > 0:
             return  # no continuous state
         g, r = self._terms_cache.Eval(context)
-        tau = self._tau.Eval(context).reshape(self._shape)
-        derivatives.get_mutable_vector().SetFromVector((tau + g + r).reshape(-1))
+        tau = self._view(self._tau.Eval(context))
+        derivatives.get_mutable_vector().SetFromVector(self._flat(tau + g + r))
