@@ -85,6 +85,10 @@ def _minimum(a, b):
     return np.minimum(a, b) if isinstance(a, np.ndarray) else min(a, b)
 
 
+def _any(condition) -> bool:
+    return bool(condition.any()) if isinstance(condition, np.ndarray) else condition
+
+
 def _where(condition, a, b):
     if isinstance(condition, np.ndarray):
         return np.where(condition, a, b)
@@ -191,11 +195,15 @@ class SaturationCompensator(LeafSystem):
         rho = _sqrt(_dot(xi, xi))  # ‖ξ‖ per member, as np.linalg.norm computes it
         mu = self._mu
         if self._law == "paper_literal":
+            if not _any(rho > mu):
+                return f
             g = (abs(_dot(e_v, delta_tau)) + _dot(0.5 * delta_tau, delta_tau)) / _maximum(
                 rho * rho, mu * mu)
             return _where(rho <= mu, f, f - g * xi)
         # "paper": the sliding motion on the sphere, see the class docstring;
         # f where ξ = 0.
+        if not _any(rho > 0.0):
+            return f
         at_zero = rho == 0.0
         xi_hat = xi / _where(at_zero, 1.0, rho)
         sigma = _smoothstep((rho - (1.0 - self._w) * mu) / (self._w * mu))
