@@ -9,7 +9,7 @@
                          [--wall-time-limit SECONDS]
     drake-admittance sweep SPEC [--out DIR] [--workers N | --scheduler ADDR
                          | --scheduler-file F] [--resume [--retry-failed]]
-                         [--overwrite] [--no-figures]
+                         [--overwrite] [--no-figures] [--batch K]
     drake-admittance list
     drake-admittance plot DIR [--figure KIND ...]
     drake-admittance animate DIR
@@ -126,6 +126,9 @@ def make_parser() -> argparse.ArgumentParser:
                        help="replace a previous sweep in DIR")
     sweep.add_argument("--no-figures", action="store_true",
                        help="do not draw the summary figures")
+    sweep.add_argument("--batch", type=int, default=None, metavar="K",
+                       help="simulate up to K compatible runs as one ensemble diagram per "
+                       "task (default: the spec's batch, else 1; see docs/sweeps.md)")
 
     sub.add_parser("list", help="list the shipped scenarios and comparisons")
 
@@ -339,12 +342,19 @@ def _cmd_sweep(args) -> int:
         raise BadInput("sweep: give --resume or --overwrite, not both")
     path = resolve_spec_path(args.spec)
     spec = load_spec(path)
+    if args.batch is not None:
+        from drake_admittance.studies.spec import check_batch
+
+        try:
+            check_batch(args.batch, "sweep", "--batch")
+        except ValueError as e:
+            raise BadInput(str(e)) from None
     out = args.out if args.out is not None else Path("results") / path.stem
     outcome = run_sweep(spec, out, workers=args.workers, scheduler=args.scheduler,
                         scheduler_file=args.scheduler_file, resume=args.resume,
                         retry_failed=args.retry_failed, overwrite=args.overwrite,
                         figures=not args.no_figures, progress=True, dashboard=args.dashboard,
-                        on_dashboard=_print_dashboard)
+                        on_dashboard=_print_dashboard, batch=args.batch)
     counts = ", ".join(f"{outcome.count(s)} {s}" for s in
                        ("ok", "failed", "timeout", "crashed", "not run") if outcome.count(s))
     skipped = f" ({outcome.skipped} kept from before)" if outcome.skipped else ""

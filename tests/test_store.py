@@ -342,7 +342,7 @@ def test_a_system_raising_at_initialization_fails_the_run_cleanly(tmp_path, monk
 
 def test_finite_prefix_of_empty_logs():
     signals = {"t": np.empty(0), "q": np.empty((0, 2)), "weights_norm": np.empty((0, 3))}
-    prefix, non_finite = simulate_module._finite_prefix(signals)
+    prefix, non_finite = simulate_module.finite_prefix(signals)
     assert not non_finite
     assert {k: v.shape for k, v in prefix.items()} == {k: v.shape for k, v in signals.items()}
 

@@ -77,7 +77,7 @@ def collect_logs(handles: DiagramHandles, context) -> dict[str, np.ndarray]:
     return {"t": times, **split_logs(wires, handles.n)}
 
 
-def _state_is_finite(context) -> bool:
+def state_is_finite(context) -> bool:
     """Whether the continuous state and every discrete state group (a
     discrete plant's state among them) are finite."""
     if not np.all(np.isfinite(context.get_continuous_state_vector().CopyToVector())):
@@ -87,7 +87,7 @@ def _state_is_finite(context) -> bool:
                for i in range(discrete.num_groups()))
 
 
-def _finite_prefix(signals: dict[str, np.ndarray]) -> tuple[dict[str, np.ndarray], bool]:
+def finite_prefix(signals: dict[str, np.ndarray]) -> tuple[dict[str, np.ndarray], bool]:
     """The logged samples before the first non-finite one, and whether there
     was one (a run that failed on a NaN logs it before it stops)."""
     if not signals:
@@ -149,13 +149,13 @@ def simulate(
         raise ValueError(f"final_time: must be > the context's time ({start_time:g} s), got "
                          f"{final_time:g}")
     start = time.perf_counter()
-    stopper = _Stopper(start + wall_time_limit if wall_time_limit is not None else None,
+    stopper = Stopper(start + wall_time_limit if wall_time_limit is not None else None,
                        stop_requested)
     stop_reason = ""
     error: BaseException | None = None
     try:
         simulator.Initialize()
-        stop_reason = _advance_in_chunks(simulator, handles.config.log_period, final_time,
+        stop_reason = advance_in_chunks(simulator, handles.config.log_period, final_time,
                                          progress, stopper)
     except (Exception, SystemExit) as e:
         # Drake's errors arrive as RuntimeError, a system's as anything, and
@@ -166,7 +166,7 @@ def simulate(
                                failed=error is not None)
     if error is not None:
         context = simulator.get_context()
-        if (cut_non_finite or not _state_is_finite(context)) and "non-finite" not in str(error):
+        if (cut_non_finite or not state_is_finite(context)) and "non-finite" not in str(error):
             error = RuntimeError(f"non-finite (NaN or Inf) state; {error}")
         raise SimulationFailure(
             f"at t = {context.get_time():.6g} s: {type(error).__name__}: {error}", log
@@ -191,7 +191,7 @@ def _check_arguments(handles, final_time, wall_time_limit) -> None:
         raise ValueError(f"wall_time_limit: must be > 0, got {wall_time_limit}")
 
 
-class _Stopper:
+class Stopper:
     """The wall-clock limit and stop requests: why the run should stop now
     ("timeout", "interrupted" or ""), and a simulator monitor that ends the
     current AdvanceTo for that reason (a monitor changes no step)."""
@@ -219,8 +219,8 @@ class _Stopper:
         return EventStatus.Succeeded()
 
 
-def _advance_in_chunks(simulator: Simulator, period: float, final_time: float,
-                       progress: Callable[[float], None] | None, stopper: _Stopper) -> str:
+def advance_in_chunks(simulator: Simulator, period: float, final_time: float,
+                       progress: Callable[[float], None] | None, stopper: Stopper) -> str:
     """Advances to ``final_time`` in chunks of whole log periods (see
     :func:`simulate`); returns the stop reason ("" when it got there).
     Raises RuntimeError on a non-finite state."""
@@ -248,7 +248,7 @@ def _advance_in_chunks(simulator: Simulator, period: float, final_time: float,
             else:
                 simulator.clear_monitor()
             monitored = crawling
-        if not _state_is_finite(context):
+        if not state_is_finite(context):
             raise RuntimeError("non-finite (NaN or Inf) state")
         if progress is not None:
             progress(context.get_time())
@@ -267,7 +267,7 @@ def _log(handles: DiagramHandles, simulator: Simulator, wall_time: float,
     signals = collect_logs(handles, context)
     cut = False
     if failed:
-        signals, cut = _finite_prefix(signals)
+        signals, cut = finite_prefix(signals)
     return SimulationLog(
         signals=signals,
         num_steps=integrator.get_num_steps_taken(),

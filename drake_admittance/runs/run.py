@@ -85,7 +85,7 @@ def check_output_dir(path: str | Path, overwrite: bool) -> Path:
     return check_target(path, overwrite)
 
 
-def _non_finite(signals: dict[str, np.ndarray]) -> str:
+def first_non_finite(signals: dict[str, np.ndarray]) -> str:
     for name, value in signals.items():
         bad = ~np.isfinite(value)
         if bad.any():
@@ -103,7 +103,7 @@ def _run_stats(scenario: Scenario, log: SimulationLog) -> dict:
     )
 
 
-def _metrics(scenario: Scenario, name: str, signals, log: SimulationLog,
+def run_metrics(scenario: Scenario, name: str, signals, log: SimulationLog,
              total_wall: float) -> dict:
     n = scenario.num_joints
     tau_min, tau_max = scenario.saturation.limits(n)
@@ -121,7 +121,8 @@ def _metrics(scenario: Scenario, name: str, signals, log: SimulationLog,
     return metrics
 
 
-def _early_end_metrics(scenario: Scenario, name: str, run: _Run, warnings: list[str]) -> dict:
+def early_end_metrics(scenario: Scenario, name: str, run: SimulatedRun,
+                      warnings: list[str]) -> dict:
     return {
         "status": run.status, "scenario_name": name, "error": run.error,
         "simulated_time_reached": run.log.final_time,
@@ -140,7 +141,7 @@ def _wall_normal(scenario: Scenario, signals) -> np.ndarray | None:
 
 
 @contextlib.contextmanager
-def _quiet_numerics():
+def quiet_numerics():
     """No numpy floating-point warnings (a diverging run overflows; its
     status says it failed). Changes no number."""
     with np.errstate(all="ignore"), warnings_module.catch_warnings():
@@ -156,7 +157,7 @@ def build(scenario: Scenario) -> DiagramHandles:
 
 
 @dataclass
-class _Run:
+class SimulatedRun:
     """How the simulation ended: status, reason, the log, the signals
     (logs and derived), and the signal that stopped it."""
 
@@ -174,7 +175,7 @@ def _check_arguments(name: str, wall_time_limit: float | None) -> None:
         raise ValueError(f"wall_time_limit: must be > 0, got {wall_time_limit}")
 
 
-def _stability_check(scenario: Scenario, handles: DiagramHandles,
+def stability_check(scenario: Scenario, handles: DiagramHandles,
                      warn: Callable[[str], None] | None) -> list[str]:
     """The violated stability conditions, each passed to ``warn``."""
     joint_names = robot_spec(scenario.plant.robot).joint_names
@@ -191,7 +192,7 @@ def _stability_check(scenario: Scenario, handles: DiagramHandles,
 
 
 def _simulate(scenario: Scenario, handles: DiagramHandles, progress, wall_time_limit,
-              signalled: Callable[[], int]) -> _Run:
+              signalled: Callable[[], int]) -> SimulatedRun:
     """Simulates and post-processes; a failure, timeout or stop request
     ends the run early with the logs so far."""
     status, error = "ok", ""
@@ -213,17 +214,17 @@ def _simulate(scenario: Scenario, handles: DiagramHandles, progress, wall_time_l
         error = f"at t = {log.final_time:.6g} s: {error}"
     signals = postprocess(handles, log)
     if status == "ok":
-        error = _non_finite(signals)
+        error = first_non_finite(signals)
         status = "failed" if error else "ok"
-    return _Run(status, error, log, signals, signum)
+    return SimulatedRun(status, error, log, signals, signum)
 
 
 def _signal_name(signum: int) -> str:
     return signal.Signals(signum).name if signum else "stop request"
 
 
-def _write(directory: Path, scenario: Scenario, name: str, run: _Run, metrics: dict,
-           figures: bool) -> None:
+def write_run_files(directory: Path, scenario: Scenario, name: str, run: SimulatedRun,
+                    metrics: dict, figures: bool) -> None:
     """The results files of ``run`` into ``directory``: the scenario, the
     log (if anything usable was logged), the metrics and the figures."""
     write_scenario(directory, name, scenario)
@@ -292,24 +293,42 @@ def run_scenario(
     if handles is None:
         handles = build(scenario)
     dump_scenario(scenario, name)  # fails before any work if it cannot round-trip
-    warnings = _stability_check(scenario, handles, warn)
+    warnings = stability_check(scenario, handles, warn)
     pending = PendingDir(out_dir, overwrite=overwrite)
-    try:
-        with stop_requests() as signalled, _quiet_numerics():
+    with stop_requests() as signalled, quiet_numerics():
+        try:
             run = _simulate(scenario, handles, progress, wall_time_limit, signalled)
-            if run.status == "ok":
-                metrics = _metrics(scenario, name, run.signals, run.log,
-                                   time.perf_counter() - start)
-                metrics["warnings"] = warnings
-            else:
-                metrics = _early_end_metrics(scenario, name, run, warnings)
-            try:
-                _write(pending.path, scenario, name, run, metrics, figures)
-                path, note = pending.publish(run.status)
-            except OSError as e:
-                raise ResultsWriteError(
-                    f"{pending.target}: could not write the results: {e.strerror or e}"
-                ) from None
+        except BaseException:
+            pending.discard()
+            raise
+        return publish_run(scenario, out_dir, pending, name, run, warnings, start,
+                           figures=figures)
+
+
+def publish_run(scenario: Scenario, out_dir: str | Path, pending: PendingDir, name: str,
+                run: SimulatedRun, warnings: list[str], start: float, *, figures: bool,
+                extra_run_stats: dict | None = None) -> RunOutcome:
+    """The results directory of a simulated ``run`` of ``scenario``: its
+    metrics (with ``extra_run_stats`` merged into their ``run`` section),
+    files and publication at ``out_dir`` through ``pending`` (made before
+    the run simulated) as :func:`run_scenario` describes; ``start`` is the
+    run's start on ``time.perf_counter``'s clock."""
+    try:
+        if run.status == "ok":
+            metrics = run_metrics(scenario, name, run.signals, run.log,
+                                  time.perf_counter() - start)
+            metrics["warnings"] = warnings
+        else:
+            metrics = early_end_metrics(scenario, name, run, warnings)
+        if extra_run_stats:
+            metrics["run"].update(extra_run_stats)
+        try:
+            write_run_files(pending.path, scenario, name, run, metrics, figures)
+            path, note = pending.publish(run.status)
+        except OSError as e:
+            raise ResultsWriteError(
+                f"{pending.target}: could not write the results: {e.strerror or e}"
+            ) from None
     except BaseException:
         pending.discard()
         raise

@@ -72,27 +72,27 @@ def _merge(a: dict, b: dict) -> dict:
 
 def known_metrics(base: Scenario) -> dict:
     """The tree of metrics a run's ``metrics.json`` can hold: the metrics of
-    a run of ``base`` (``runs.run._metrics``) merged with every optional
+    a run of ``base`` (``runs.run.run_metrics``) merged with every optional
     section of :func:`~drake_admittance.results.metrics.compute_metrics`
     (a contact force, a wall, a compensator, ...) and the fields of a run
     that ended early (its error, warnings, ...), on synthetic signals."""
     from types import SimpleNamespace
 
     from drake_admittance.results.metrics import compute_metrics
-    from drake_admittance.runs.run import _early_end_metrics, _metrics
+    from drake_admittance.runs.run import early_end_metrics, run_metrics
 
     signals = _synthetic_signals(base)
     log = SimpleNamespace(wall_time=1.0, final_time=base.final_time, num_steps=1,
                           num_derivative_evaluations=1)
     tau_min, tau_max = base.saturation.limits(base.num_joints)
     with np.errstate(all="ignore"):
-        tree = _metrics(base, "base", signals, log, 1.0)
+        tree = run_metrics(base, "base", signals, log, 1.0)
         optional = dict(signals)  # an external torque acts: its pulse section
         optional["tau_ext"] = np.ones_like(signals["tau_ext"])
         every = compute_metrics(optional, transient=base.transient, tau_min=tau_min,
                                 tau_max=tau_max, saturation_enabled=True,
                                 wall_normal=np.array([1.0, 0.0, 0.0]), contact_stiffness=1.0)
-    ended = _early_end_metrics(base, "base", SimpleNamespace(status="failed", error="",
+    ended = early_end_metrics(base, "base", SimpleNamespace(status="failed", error="",
                                                              log=log), [])
     return _merge(_merge(tree, every), ended)
 

@@ -53,7 +53,7 @@ from collections import deque
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
-from drake_admittance.studies.tasks import THREAD_ENV, one_line, run_task
+from drake_admittance.studies.tasks import THREAD_ENV, one_line, run_batch_task, run_task
 
 # Dask settings of the driver and (through the nanny) of the local workers.
 DASK_CONFIG = {
@@ -91,9 +91,17 @@ class Task:
     figures: bool = False
     # The files of a user's arm the task carries (see run_task).
     robot_files: dict | None = field(default=None, repr=False)
+    # A batch: the (key, text) of every member, run as one ensemble by
+    # run_batch_task (``text`` unused); ``wall_time_limit`` is per member.
+    members: list[tuple[str, str]] | None = field(default=None, repr=False)
     # Test hook: run this module-level callable with these arguments instead.
     function: Callable | None = field(default=None, repr=False)
     args: tuple = ()
+
+
+def task_time_limit(task: Task) -> float:
+    """The task's wall-clock limit [s]: a batch's is its members' sum."""
+    return task.wall_time_limit * (len(task.members) if task.members else 1)
 
 
 class ClusterError(ValueError):
@@ -355,6 +363,10 @@ class Executor:
         key = f"{task.key}-{uuid.uuid4().hex[:8]}"
         if task.function is not None:
             return self.client.submit(task.function, *task.args, key=key, pure=False)
+        if task.members is not None:
+            return self.client.submit(run_batch_task, task.members, task.name,
+                                      task.wall_time_limit, task.figures, task.robot_files,
+                                      key=key, pure=False)
         return self.client.submit(run_task, task.text, task.name, task.wall_time_limit,
                                   task.figures, task.robot_files, key=key, pure=False)
 
@@ -391,7 +403,7 @@ class Executor:
                 continue
             if key not in seen or seen[key][0] != worker:
                 seen[key] = (worker, now)
-            if now - seen[key][1] > task.wall_time_limit + self.timeout_margin:
+            if now - seen[key][1] > task_time_limit(task) + self.timeout_margin:
                 overdue.append((future, task, worker))
         return overdue
 
@@ -404,6 +416,6 @@ class Executor:
             with contextlib.suppress(Exception):
                 self.client.restart_workers([worker], timeout=60)
         return {"status": "timeout", "metrics": {}, "wall_time": float("nan"),
-                "error": (f"still running {task.wall_time_limit + self.timeout_margin:g} s "
+                "error": (f"still running {task_time_limit(task) + self.timeout_margin:g} s "
                           "after it started; its worker was restarted"),
                 "warnings": []}

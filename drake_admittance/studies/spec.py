@@ -17,6 +17,7 @@ dotted field)::
     replicas: 1         # each point run this many times (fresh draws)
     wall_time_limit: 600
     run_figures: false  # each run's own figures
+    batch: 1            # runs per ensemble task (docs/sweeps.md, "Ensembles")
     parameters:         # dotted scenario field -> axis or distribution
       saturation.tau_max: {values: [0.5, 1.0, 1.65]}    # scalar: one entry per joint list
       compensator: {values: [null, {law: paper}], labels: [none, paper]}
@@ -80,7 +81,7 @@ DISTRIBUTIONS = {
 MAX_RUNS = 100_000
 ROW_STATUSES = ("ok", "failed", "timeout", CRASHED, NOT_RUN)
 _TOP_KEYS = ("description", "base", "method", "seed", "num_samples", "replicas",
-             "wall_time_limit", "run_figures", "parameters", "metrics", "heatmap")
+             "wall_time_limit", "run_figures", "batch", "parameters", "metrics", "heatmap")
 _BASE_KEYS = ("file", "scenario", "overrides")
 _PARAM_KEYS = ("values", "labels", "distribution", "low", "high", "mean", "std", "size",
                "scale", "formula")
@@ -154,6 +155,8 @@ class SweepSpec:
     replicas: int = 1
     wall_time_limit: float | None = None
     run_figures: bool = False
+    # Runs per ensemble task (see studies/batches.py); 1: every run alone.
+    batch: int = 1
     parameters: list[Parameter] = field(default_factory=list)
     metrics: list[str] = field(default_factory=lambda: ["tracking_error.rms"])
     heatmap: dict | None = None
@@ -180,6 +183,17 @@ def _check_keys(raw, allowed, source, where):
         if key not in allowed:
             path = f"{where}.{key}" if where else str(key)
             raise _err(source, path, f"unknown key; valid keys: {', '.join(allowed)}")
+
+
+MAX_BATCH = 256
+
+
+def check_batch(raw, source: str, where: str) -> int:
+    """A batch size: an integer 1 … MAX_BATCH (ScenarioError naming ``where``)."""
+    value = _number(raw, source, where, integer=True, positive=True)
+    if value > MAX_BATCH:
+        raise _err(source, where, f"must be <= {MAX_BATCH}, got {value}")
+    return int(value)
 
 
 def _number(raw, source, where, *, integer=False, positive=False, minimum=None):
@@ -267,6 +281,7 @@ def spec_from_data(raw, source: str = "<sweep>") -> SweepSpec:
     if raw.get("wall_time_limit") is not None:
         spec.wall_time_limit = float(_number(raw["wall_time_limit"], source,
                                              "wall_time_limit", positive=True))
+    spec.batch = check_batch(raw.get("batch", 1), source, "batch")
     spec.run_figures = raw.get("run_figures", False)
     if not isinstance(spec.run_figures, bool):
         raise _err(source, "run_figures", "must be true or false")

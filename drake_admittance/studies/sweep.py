@@ -38,6 +38,7 @@ from drake_admittance.results.store import (
     read_manifest,
     resolve_target,
 )
+from drake_admittance.studies.batches import group_runs
 from drake_admittance.studies.checks import (
     check_out,
     check_runs_dir,
@@ -233,7 +234,7 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, *, workers: int | None = Non
               resume: bool = False, retry_failed: bool = False, overwrite: bool = False,
               figures: bool = True, progress: Progress | bool | None = None,
               executor: Executor | None = None, dashboard: bool = False,
-              on_dashboard=None) -> SweepOutcome:
+              on_dashboard=None, batch: int | None = None) -> SweepOutcome:
     """Runs the sweep ``spec`` into ``out_dir`` (see the module docstring).
 
     Bad input raises ScenarioError (or OutputDirError) naming the field or
@@ -243,7 +244,9 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, *, workers: int | None = Non
     ``overwrite`` replaces a previous sweep's own files. Each run's files
     come back through the engine and are published into ``runs/<id>`` as it
     finishes (``out_dir`` exists on the driver only). ``dashboard`` /
-    ``on_dashboard``: see :class:`Executor`. Ctrl-C or SIGTERM cancels what
+    ``on_dashboard``: see :class:`Executor`. ``batch`` (default: the
+    spec's ``batch``) groups compatible runs into ensemble tasks of up to
+    that many members (:mod:`.batches`). Ctrl-C or SIGTERM cancels what
     did not finish; the table then marks it "not run" and the outcome is
     ``interrupted``."""
 
@@ -264,14 +267,50 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, *, workers: int | None = Non
             return _run_locked(spec, out, runs, texts, record, base_name, executor,
                                resume=resume, retry_failed=retry_failed, overwrite=overwrite,
                                figures=figures, progress=progress, workers=workers,
-                               dashboard=dashboard, on_dashboard=on_dashboard)
+                               dashboard=dashboard, on_dashboard=on_dashboard,
+                               batch=batch)
     finally:
         if own and executor is not None:
             executor.close()
 
 
+def _tasks(spec: SweepSpec, groups: list[list[Run]], texts: dict, base_name: str
+           ) -> list[Task]:
+    """A task per group of runs: a single run's, or an ensemble's (a batch
+    task keyed by its first member)."""
+    tasks = []
+    for group in groups:
+        files: dict = {}
+        for run in group:
+            files.update(scenario_robot_files(run.scenario) or {})
+        options = {"name": base_name, "wall_time_limit": spec.wall_time_limit,
+                   "figures": spec.run_figures, "robot_files": files or None}
+        if len(group) == 1:
+            tasks.append(Task(key=group[0].id, text=texts[group[0].id], **options))
+        else:
+            tasks.append(Task(key=f"batch-{group[0].id}", text="", **options,
+                              members=[(run.id, texts[run.id]) for run in group]))
+    return tasks
+
+
+def _member_results(task: Task, result: dict) -> dict[str, dict]:
+    """Run id -> result of a task's result: a batch's per member (a batch
+    that crashed or timed out gives each member its status)."""
+    if task.members is None:
+        return {task.key: result}
+    members = result.get("members")
+    if isinstance(members, dict):
+        return {key: members.get(key, _missing(result)) for key, _ in task.members}
+    return {key: dict(result) for key, _ in task.members}
+
+
+def _missing(result: dict) -> dict:
+    return {"status": "failed", "metrics": {}, "wall_time": float("nan"), "warnings": [],
+            "error": "its ensemble task returned no result for it"}
+
+
 def _run_locked(spec, out, runs, texts, record, base_name, executor, *, resume, retry_failed,
-                overwrite, figures, progress, workers, dashboard, on_dashboard):
+                overwrite, figures, progress, workers, dashboard, on_dashboard, batch=None):
     import yaml
 
     _open(out, record, resume=resume, overwrite=overwrite)
@@ -287,19 +326,20 @@ def _run_locked(spec, out, runs, texts, record, base_name, executor, *, resume, 
     published.write()
     if isinstance(progress, bool) or progress is None:
         progress = Progress(len(todo)) if progress or progress is None else None
-    tasks = [Task(key=run.id, name=base_name, text=texts[run.id],
-                  wall_time_limit=spec.wall_time_limit, figures=spec.run_figures,
-                  robot_files=scenario_robot_files(run.scenario) or None)
-             for run in todo]
+    tasks = _tasks(spec, group_runs(todo, batch or spec.batch), texts, base_name)
+
+    def deliver_one(key: str, result: dict) -> None:
+        target = out / RUNS_DIR / key
+        results[key] = deliver(result, target, overwrite=target.exists())
+        published.add_run(key)
+        if progress is not None:
+            progress.update(key, results[key])
 
     def done(task: Task, result: dict) -> None:
-        target = out / RUNS_DIR / task.key
-        results[task.key] = deliver(result, target, overwrite=target.exists())
-        published.add_run(task.key)
+        for key, member in _member_results(task, result).items():
+            deliver_one(key, member)
         write_table(out, spec, runs, results)
         published.write()
-        if progress is not None:
-            progress.update(task.key, results[task.key])
 
     interrupted = 0
     local = None

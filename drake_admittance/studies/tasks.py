@@ -72,6 +72,69 @@ def run_task(text: str, name: str, wall_time_limit: float | None = None,
             "package": package}
 
 
+def run_batch_task(members: list[tuple[str, str]], name: str,
+                   wall_time_limit: float | None = None, figures: bool = False,
+                   robot_files: dict[str, bytes] | None = None) -> dict:
+    """Runs the scenarios ``members`` ((key, YAML text) pairs, each text's
+    scenario ``name``) as one ensemble (:func:`~drake_admittance.runs.
+    ensemble_run.run_ensemble`) in a temporary directory of this process's
+    own; a member that does not complete there, or members that cannot
+    form an ensemble, run alone (:func:`run_task`).
+
+    Returns ``{"status": "batch", "members": {key: result}, "wall_time",
+    "error"}``, each result as :func:`run_task` returns it (``error`` says
+    why members ran alone, if they did). Never raises."""
+    for key, value in THREAD_ENV.items():
+        os.environ.setdefault(key, value)
+    start = time.perf_counter()
+    results: dict[str, dict] = {}
+    why = ""
+    try:
+        results = _run_members(members, name, wall_time_limit, figures, robot_files)
+    except Exception as e:  # the members run alone
+        why = one_line(f"{type(e).__name__}: {e}")
+    for key, text in members:
+        if key not in results:
+            results[key] = run_task(text, name, wall_time_limit, figures, robot_files)
+            results[key]["ran_alone"] = True
+    return {"status": "batch", "members": results, "error": why,
+            "wall_time": time.perf_counter() - start}
+
+
+def _run_members(members, name, wall_time_limit, figures, robot_files) -> dict[str, dict]:
+    """The members' results that the ensemble completed (see run_batch_task)."""
+    from pydrake.common.yaml import yaml_load_typed
+
+    from drake_admittance.config.scenario import Scenario
+    from drake_admittance.results.transport import pack
+    from drake_admittance.runs.ensemble_run import run_ensemble
+
+    scenarios = [yaml_load_typed(schema=Scenario, data=text, child_name=name)
+                 for _, text in members]
+    warnings: list[list[str]] = [[] for _ in members]
+    results: dict[str, dict] = {}
+    with tempfile.TemporaryDirectory(prefix="drake-admittance-task-") as local:
+        if robot_files:
+            from drake_admittance.plant.robot_files import materialize_scenario_robots
+
+            for scenario in scenarios:
+                materialize_scenario_robots(scenario, robot_files, Path(local) / "robot")
+        dirs = [Path(local) / f"member{k}" for k in range(len(members))]
+        outcomes = run_ensemble(scenarios, dirs, name=name, figures=figures,
+                                wall_time_limit=wall_time_limit,
+                                warn=lambda k, message: warnings[k].append(message))
+        for k, ((key, text), outcome) in enumerate(zip(members, outcomes, strict=True)):
+            if outcome is None:
+                continue
+            if robot_files:
+                _record_driver_scenario(outcome.path, text)
+            results[key] = {"status": outcome.status, "metrics": outcome.metrics,
+                            "error": one_line(outcome.error),
+                            "wall_time": outcome.metrics.get("run", {}).get("wall_time"),
+                            "warnings": warnings[k], "package": pack(outcome.path)}
+    return results
+
+
 def sleep_task(seconds: float) -> dict:
     """A task that only sleeps (for tests of the engine: a stand-in for a hang)."""
     time.sleep(seconds)
