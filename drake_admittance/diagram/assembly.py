@@ -9,42 +9,22 @@ from typing import Any
 import numpy as np
 from pydrake.systems.framework import (
     DiagramBuilder,
+    InputPort,
     LeafSystem,
     OutputPort,
     System,
 )
 from pydrake.systems.primitives import ConstantVectorSource, VectorLogSink, ZeroOrderHold
 
-from drake_admittance.controllers.adaptive_impedance import (
-    AdaptiveImpedanceConfig,
-    AdaptiveImpedanceController,
-)
-from drake_admittance.controllers.adaptive_nn import AdaptiveNNConfig, AdaptiveNNController
-from drake_admittance.controllers.base import ControllerBase
-from drake_admittance.controllers.computed_torque import (
-    ComputedTorqueConfig,
-    ComputedTorqueController,
-)
-from drake_admittance.controllers.pd_gravity import PdGravityConfig, PdGravityController
+from drake_admittance.diagram import member_systems as slots
 from drake_admittance.diagram.realism import (
     add_actuation_delay,
     add_torque_sensor,
 )
 from drake_admittance.diagram.signals import logged_wires
 from drake_admittance.plant.contact_force import RobotContactForce
-from drake_admittance.plant.nominal_model import NominalModel
-from drake_admittance.plant.robot_plant import (
-    PlantHandles,
-)
-from drake_admittance.systems.admittance import JointAdmittance
-from drake_admittance.systems.external_torque import ExternalTorqueSource
-from drake_admittance.systems.gravity_compensation import GravityCompensation
-from drake_admittance.systems.momentum_observer import MomentumObserver, MomentumObserverConfig
+from drake_admittance.systems.momentum_observer import MomentumObserverConfig
 from drake_admittance.systems.saturation import add_saturation
-from drake_admittance.systems.saturation_compensator import (
-    SaturationCompensator,
-)
-from drake_admittance.systems.trajectory import SinusoidTrajectory
 from drake_admittance.task_space.admittance import TaskSpaceAdmittanceConfig
 from drake_admittance.task_space.chain import make_task_space_admittance
 
@@ -64,23 +44,45 @@ class _Builder:
     """The diagram under construction: Drake's builder, the robot, the
     nominal model, the named subsystems so far and the named output ports
     ("wires") that later steps connect and the loggers record (see
-    ``signals``)."""
+    ``signals``).
 
-    config: Any  # the DiagramConfig being built
+    One run has one member; an ensemble has K (``members``, their
+    DiagramConfigs, which share the structure of ``config`` = members[0]),
+    and every joint-wide wire is K n wide, member-major (see
+    ``member_systems``): ``plant`` is then the ensemble plant, ``nominal``
+    the K-member nominal model and ``limits`` one (lower, upper) per member."""
+
+    config: Any  # the DiagramConfig being built (members[0] of an ensemble)
     custom: dict[str, LeafSystem]
     builder: DiagramBuilder
-    plant: PlantHandles
-    nominal: NominalModel
-    limits: tuple[np.ndarray, np.ndarray]
+    plant: Any  # PlantHandles, or the ensemble plant's EnsemblePlant
+    nominal: Any  # NominalModel, or the K-member EnsembleNominalModel
+    limits: Any  # (lower, upper), or a list of one per member
+    # The plant's actuation input (every member's).
+    actuation_input: InputPort
+    members: list = field(default_factory=list)  # empty: [config]
     systems: dict[str, System] = field(default_factory=dict)
     wires: dict[str, OutputPort] = field(default_factory=dict)
     # Measured signals that replace a wire at the controller side's inputs
     # (see diagram.realism).
     measured: dict[str, OutputPort] = field(default_factory=dict)
 
+    def __post_init__(self):
+        if not self.members:
+            self.members = [self.config]
+
     @property
     def n(self) -> int:
         return self.plant.spec.num_joints
+
+    @property
+    def num_members(self) -> int:
+        return len(self.members)
+
+    @property
+    def width(self) -> int:
+        """The width of a joint-wide wire: K n."""
+        return self.num_members * self.n
 
     @property
     def direct(self) -> bool:
@@ -104,8 +106,8 @@ class _Builder:
         return self.add(name, system) if system is not None else None
 
     def zeros(self, name: str) -> OutputPort:
-        """The output of a constant zero source [n] named ``name``."""
-        source = self.builder.AddNamedSystem(name, ConstantVectorSource(np.zeros(self.n)))
+        """The output of a constant zero source [K n] named ``name``."""
+        source = self.builder.AddNamedSystem(name, ConstantVectorSource(np.zeros(self.width)))
         return source.get_output_port()
 
     def connect_optional(self, wire: str, system: System, port: str | None = None) -> None:
@@ -119,7 +121,7 @@ class _Builder:
 
 def _add_trajectory(b: _Builder) -> None:
     """The desired trajectory. Wires: ``q_d``, ``v_d``, ``a_d``."""
-    trajectory = b.add("trajectory", SinusoidTrajectory(b.n, b.config.trajectory))
+    trajectory = b.add("trajectory", slots.trajectory_system(b))
     for name in ("q_d", "v_d", "a_d"):
         b.wires[name] = trajectory.GetOutputPort(name)
 
@@ -127,7 +129,7 @@ def _add_trajectory(b: _Builder) -> None:
 def _add_external_torque(b: _Builder) -> None:
     """The torque applied to the robot besides contact (zeros without one)."""
     if b.config.external_torque is not None:
-        source = b.add("external_torque", ExternalTorqueSource(b.n, b.config.external_torque))
+        source = b.add("external_torque", slots.external_torque_system(b))
         b.builder.Connect(b.wires["x"], source.get_input_port())
         torque = source.get_output_port()
     else:
@@ -141,12 +143,11 @@ def _add_controller(b: _Builder) -> System:
     hold in the sampled-data variant; a ControllerBase holds its own),
     ``e_v`` and, if the controller has it, ``weights_norm``."""
     config = b.config
-    controller = b.add_slot("controller", lambda: _make_controller(
-        b.n, config.controller, b.nominal, b.limits, config.control_period, b.direct))
+    controller = b.add_slot("controller", lambda: slots.controller_system(b))
     tau_cmd = controller.GetOutputPort("tau")
-    if config.control_period > 0 and not isinstance(controller, ControllerBase):
+    if config.control_period > 0 and not slots.holds_its_output(controller):
         hold = b.builder.AddNamedSystem(
-            "control_hold", ZeroOrderHold(config.control_period, b.n))
+            "control_hold", ZeroOrderHold(config.control_period, b.width))
         b.builder.Connect(tau_cmd, hold.get_input_port())
         tau_cmd = hold.get_output_port()
     b.wires["tau_cmd"] = tau_cmd
@@ -159,21 +160,20 @@ def _add_controller(b: _Builder) -> System:
 def _add_actuation(b: _Builder) -> None:
     """Saturation, then the robot-side gravity compensation (if on), into
     the plant's actuation. Wires: ``delta_tau``, ``tau_applied``."""
-    saturation = add_saturation(b.builder, b.n, b.config.saturation)
+    saturation = add_saturation(b.builder, b.width, slots.saturation_config(b))
     b.builder.Connect(b.wires["tau_cmd"], saturation.tau_input)
     b.wires["delta_tau"] = saturation.delta_tau_output
     tau_applied = saturation.tau_sat_output
     if b.config.gravity_compensation:
         # Direct: G(q_k) from the discrete plant's state at its step, unheld.
-        gravity = b.add("gravity_compensation", GravityCompensation(
-            b.nominal, sample_period=0.0 if b.direct else b.config.control_period))
+        gravity = b.add("gravity_compensation", slots.gravity_system(
+            b, sample_period=0.0 if b.direct else b.config.control_period))
         b.builder.Connect(tau_applied, gravity.GetInputPort("tau"))
         b.builder.Connect(b.measured.get("x", b.wires["x"]), gravity.GetInputPort("x"))
         tau_applied = gravity.GetOutputPort("tau_applied")
     tau_applied = add_actuation_delay(b, tau_applied)
     b.wires["tau_applied"] = tau_applied
-    b.builder.Connect(tau_applied, b.plant.plant.get_actuation_input_port(
-        b.plant.model_instance))
+    b.builder.Connect(tau_applied, b.actuation_input)
     add_torque_sensor(b)
 
 
@@ -186,9 +186,7 @@ def _add_observer(b: _Builder) -> bool:
 
     def make():
         if isinstance(config.observer, MomentumObserverConfig):
-            return MomentumObserver(b.nominal, config.observer,
-                                    sample_period=config.control_period,
-                                    hold_applied_torque=b.direct)
+            return slots.observer_system(b)
         return None
 
     observer = b.add_slot("observer", make)
@@ -202,7 +200,7 @@ def _add_observer(b: _Builder) -> bool:
     else:
         b.wires["tau_ext_hat"] = b.zeros("zero_observer")
     return (config.control_period > 0 and "observer" not in b.custom
-            and isinstance(observer, MomentumObserver))
+            and isinstance(config.observer, MomentumObserverConfig))
 
 
 def _add_admittance(b: _Builder, controller: System, estimate_is_held: bool) -> None:
@@ -225,9 +223,8 @@ def _add_admittance(b: _Builder, controller: System, estimate_is_held: bool) -> 
                 b.nominal.plant, b.plant.spec.end_frame, config.admittance, b.limits,
                 sample_period=period, discrete_time=b.direct and estimate_is_held)
         if config.admittance is not None:
-            return JointAdmittance(b.n, config.admittance,
-                                   sample_period=period if estimate_is_held else 0.0,
-                                   discrete_time=b.direct)
+            return slots.joint_admittance_system(
+                b, sample_period=period if estimate_is_held else 0.0)
         return None
 
     admittance = b.add_slot("admittance", make)
@@ -250,8 +247,7 @@ def _add_compensator(b: _Builder, controller: System) -> None:
     compensator)."""
     config = b.config
     compensator = b.add_slot("compensator", lambda: (
-        SaturationCompensator(b.n, config.compensator)
-        if config.compensator is not None else None))
+        slots.compensator_system(b) if config.compensator is not None else None))
     if compensator is not None:
         b.connect_optional("e_v", compensator)
         if controller.HasOutputPort("tau_held"):
@@ -272,7 +268,7 @@ def _add_held_saturation(b: _Builder, controller: System) -> None:
     the held τ_k over each period, as with the held output: a second
     saturation stage on ``tau_held``. Wire: ``delta_tau_held``."""
     sub = DiagramBuilder()
-    held = add_saturation(sub, b.n, b.config.saturation)
+    held = add_saturation(sub, b.width, slots.saturation_config(b))
     sub.ExportInput(held.tau_input, "tau")
     sub.ExportOutput(held.delta_tau_output, "delta_tau")
     held_saturation = sub.Build()
@@ -283,12 +279,13 @@ def _add_held_saturation(b: _Builder, controller: System) -> None:
 
 
 def _add_contact_force(b: _Builder) -> None:
-    """With an obstacle, the net contact force on the robot. Wire:
-    ``contact_force``."""
+    """With an obstacle, the net contact force on the robot (on each
+    member's robot: 3 K wide, member-major). Wire: ``contact_force``."""
     if b.plant.obstacle_geometry is None:
         return
     plant = b.plant.plant
-    contact = b.add("contact_force", RobotContactForce(plant))
+    contact = b.add("contact_force", RobotContactForce(
+        plant, getattr(b.plant, "instances", None)))
     b.builder.Connect(plant.get_contact_results_output_port(), contact.get_input_port())
     b.wires["contact_force"] = contact.get_output_port()
 
@@ -313,17 +310,3 @@ def _add_loggers(b: _Builder) -> dict[str, VectorLogSink]:
     for name in wires:
         b.builder.Connect(b.wires[name], logs.GetInputPort(name))
     return loggers
-
-
-def _make_controller(n, config, nominal: NominalModel, limits, period: float,
-                     direct: bool = False) -> LeafSystem:
-    options = {"sample_period": period, "direct_output": direct}
-    if isinstance(config, AdaptiveImpedanceConfig):
-        return AdaptiveImpedanceController(n, config, limits, **options)
-    if isinstance(config, AdaptiveNNConfig):
-        return AdaptiveNNController(n, config, limits, **options)
-    if isinstance(config, PdGravityConfig):
-        return PdGravityController(n, config, nominal, **options)
-    if isinstance(config, ComputedTorqueConfig):
-        return ComputedTorqueController(n, config, nominal, **options)
-    raise TypeError(f"controller: unknown controller type {type(config).__name__}")

@@ -259,7 +259,8 @@ def _start(config: DiagramConfig, custom: dict[str, LeafSystem]) -> _Builder:
     nominal_config = config.nominal_plant if config.nominal_plant is not None else config.plant
     nominal = NominalModel(make_nominal_plant(nominal_config), plant.spec)
     b = _Builder(config, custom, builder, plant, nominal,
-                 joint_position_limits(nominal.plant, plant.spec))
+                 joint_position_limits(nominal.plant, plant.spec),
+                 plant.plant.get_actuation_input_port(plant.model_instance))
     b.wires["x"] = plant.plant.get_state_output_port(plant.model_instance)
     b.wires["tau_ext"] = plant.tau_ext_output
     return b
@@ -268,9 +269,16 @@ def _start(config: DiagramConfig, custom: dict[str, LeafSystem]) -> _Builder:
 def _initial_state(config: DiagramConfig, b: _Builder) -> np.ndarray:
     """x0 = [q0, v0]: the config's (q0 within the joint limits) or the
     robot's default posture at rest."""
-    spec, n = b.plant.spec, b.n
+    return initial_state(config, b.plant.spec, b.limits)
+
+
+def initial_state(config: DiagramConfig, spec, limits) -> np.ndarray:
+    """x0 = [q0, v0] of ``config`` for the robot ``spec`` (a RobotSpec)
+    with joint position ``limits`` (lower, upper); ValueError naming
+    ``q0`` outside them."""
+    n = spec.num_joints
     q0 = per_joint(config.q0, n, "q0") if config.q0 else np.array(spec.q0)
-    lower, upper = b.limits
+    lower, upper = limits
     for i, name in enumerate(spec.joint_names):
         if not lower[i] <= q0[i] <= upper[i]:
             raise ValueError(

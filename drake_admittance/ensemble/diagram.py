@@ -1,27 +1,36 @@
-"""One diagram that simulates K members of a study-mode scenario.
+"""One diagram that simulates K members of a scenario.
 
-The members share the scenario's structure (the sampled adaptive NN
-controller with per-period weights, the sampled momentum observer, the
-joint admittance, the discrete plant stepping with the control period) and
-may differ in every number. The wiring is that of
-``diagram.build.build_diagram`` for one run, with every wire K n wide,
-member-major (entry k n + i is joint i of member k):
+The members share the scenario's structure and may differ in every number
+(gains, limits, trajectories, external torques, observer and admittance
+parameters, payload, ``link_mass_scale``, the obstacle's pose and contact
+parameters). :func:`build_ensemble` runs the steps of a single run's
+``diagram.build.build_diagram`` (``diagram.assembly``) on the ensemble
+plant, K model instances of one MultibodyPlant (:mod:`ensemble.plant`),
+with every joint-wide wire K n wide, member-major (entry k n + i is joint
+i of member k) and each slot's system built from the members' configs
+(``diagram.member_systems``). One member is the single run's diagram on a
+plant of one member. Continuous or discrete plant, free space or one
+obstacle per member (a robot touches its own obstacle only).
 
-- the plant: K model instances of one discrete MultibodyPlant
-  (:mod:`ensemble.plant`), state [q, v] of all members;
-- the Python systems batched over the member axis: the NN controller
-  (:class:`EnsembleNNController`), the momentum observer
-  (:class:`EnsembleMomentumObserver`, the nominal model's terms of all
-  members from one call) and the external torque;
-- the shipped C++ blocks at width K n with the members' parameters side
-  by side: the trajectory (``SinusoidTrajectory``), the saturation and the
-  gravity compensation (``InverseDynamics`` on the ensemble's nominal
-  plant); the discrete-time joint admittance, a single run's
-  ``JointAdmittance`` per chunk of members (:class:`EnsembleJointAdmittance`).
+Structure that must be the same for every member (else ValueError naming
+the field): the robot, ``plant.time_step``, obstacle or none, the
+stiction tolerance, ``control_period``, ``gravity_compensation``,
+``log_period``, saturation on or off, the number of trajectory terms, the
+external torque's kind (or none), the admittance's form (or none), and
+the controller's and observer's structure (their systems check it).
 
-This is the prototype of issue "Ensembles": free space, study mode, the
-``baxter_admittance`` structure; :func:`check_members` says what else it
-refuses.
+Refused for K > 1 (such a run runs alone), by the field that asks for it:
+
+- ``custom`` systems in the slots;
+- ``sensors`` (encoders, noise, velocity filter, actuation delay, torque
+  sensor) and ``plant.joint_friction`` (``diagram.realism``);
+- the task-space admittance (``TaskSpaceAdmittanceConfig``);
+- controllers other than the adaptive NN one (``AdaptiveImpedanceConfig``,
+  ``PdGravityConfig``, ``ComputedTorqueConfig``), and a continuous-time one
+  (``control_period`` 0);
+- the ground-truth and zero observers, and ``observer_torque: commanded``;
+- the saturation compensator;
+- what the member-axis systems refuse (see ``diagram.member_systems``).
 """
 
 from __future__ import annotations
@@ -31,36 +40,42 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort, System
-from pydrake.systems.primitives import (
-    Adder,
-    ConstantVectorSource,
-    Multiplexer,
-    PassThrough,
-    VectorLogSink,
-)
+from pydrake.systems.primitives import VectorLogSink
 
-from drake_admittance.common.validation import per_joint
 from drake_admittance.controllers.adaptive_nn import AdaptiveNNConfig
-from drake_admittance.diagram.signals import logged_wires
-from drake_admittance.ensemble.admittance import EnsembleJointAdmittance, side_by_side
-from drake_admittance.ensemble.controller import EnsembleNNController
-from drake_admittance.ensemble.external_torque import EnsembleLinearStateTorque
+from drake_admittance.diagram.assembly import (
+    _add_actuation,
+    _add_admittance,
+    _add_compensator,
+    _add_contact_force,
+    _add_controller,
+    _add_external_torque,
+    _add_loggers,
+    _add_observer,
+    _add_trajectory,
+    _Builder,
+)
+from drake_admittance.diagram.build import SLOTS, initial_state
+from drake_admittance.diagram.config_checks import check_build_arguments
+from drake_admittance.diagram.realism import (
+    add_joint_friction,
+    add_position_sensors,
+    initialize_sensors,
+)
 from drake_admittance.ensemble.nominal import EnsembleNominalModel, member_instances
-from drake_admittance.ensemble.observer import EnsembleMomentumObserver
 from drake_admittance.ensemble.plant import (
     EnsemblePlant,
     add_ensemble_plant,
     make_ensemble_nominal_plant,
 )
-from drake_admittance.systems.admittance import AdmittanceConfig
-from drake_admittance.systems.gravity_compensation import GravityCompensation
-from drake_admittance.systems.momentum_observer import MomentumObserverConfig
-from drake_admittance.systems.saturation import SaturationConfig, add_saturation
-from drake_admittance.systems.trajectory import (
-    SinusoidTerm,
-    SinusoidTrajectory,
-    TrajectoryConfig,
+from drake_admittance.plant.nominal_model import NominalModel
+from drake_admittance.plant.robot_plant import (
+    check_obstacle_clearance,
+    joint_position_limits,
+    make_nominal_plant,
 )
+from drake_admittance.systems.admittance import AdmittanceConfig
+from drake_admittance.systems.momentum_observer import MomentumObserverConfig
 
 
 @dataclass
@@ -70,10 +85,11 @@ class EnsembleHandles:
     diagram: Diagram
     members: list  # the members' DiagramConfigs (copies)
     plant: EnsemblePlant
-    nominal: EnsembleNominalModel
+    nominal: NominalModel | EnsembleNominalModel
     systems: dict[str, System]
     loggers: dict[str, VectorLogSink]
     x0: np.ndarray  # [q (K, n), v (K, n)] flattened
+    measured: dict[str, OutputPort] = field(default_factory=dict)
 
     @property
     def num_members(self) -> int:
@@ -83,15 +99,30 @@ class EnsembleHandles:
     def n(self) -> int:
         return self.plant.spec.num_joints
 
+    @property
+    def config(self):
+        """Member 0's config (the structure every member shares)."""
+        return self.members[0]
+
     def initialize(self, context) -> None:
-        """The plant state x0, p̂(0) = p(0) and the controller's first sample
-        (as DiagramHandles.initialize)."""
+        """What ``DiagramHandles.initialize`` does, for every member: the
+        plant state x0, the sensors' seeds and history (one member), the
+        momentum observer's p̂(0) = p(0), and the first samples of the
+        gravity compensation and the controller."""
         plant = self.plant.plant
         plant.SetPositionsAndVelocities(plant.GetMyMutableContextFromRoot(context), self.x0)
-        observer = self.systems["observer"]
-        observer.set_initial_momentum(observer.GetMyMutableContextFromRoot(context), self.x0)
-        controller = self.systems["controller"]
-        controller.initialize_sample(controller.GetMyMutableContextFromRoot(context))
+        initialize_sensors(self, context)
+        observer = self.systems.get("observer")
+        if observer is not None and hasattr(observer, "set_initial_momentum"):
+            x0 = self.x0
+            if "x" in self.measured:
+                port = self.measured["x"]
+                x0 = port.Eval(port.get_system().GetMyContextFromRoot(context))
+            observer.set_initial_momentum(observer.GetMyMutableContextFromRoot(context), x0)
+        for name in ("gravity_compensation", "controller"):
+            system = self.systems.get(name)
+            if system is not None and hasattr(system, "initialize_sample"):
+                system.initialize_sample(system.GetMyMutableContextFromRoot(context))
 
     def member_state(self, x: np.ndarray, k: int) -> np.ndarray:
         """Member k's [q, v] of the ensemble state x [2Kn] (or of log rows
@@ -103,9 +134,9 @@ class EnsembleHandles:
         return np.concatenate([q, v], axis=-1)
 
     def member_logs(self, context, k: int) -> dict[str, np.ndarray]:
-        """Member k's logged wires (wire → [N, width], a single run's
-        widths) and the sample times ``t``."""
-        n = self.n
+        """Member k's logged wires (wire → [N, width], a single run's names
+        and widths) and the sample times ``t``."""
+        K = self.num_members
         out = {}
         for name, logger in self.loggers.items():
             log = logger.FindLog(context)
@@ -113,187 +144,152 @@ class EnsembleHandles:
             out.setdefault("t", log.sample_times())
             if name == "x":
                 out[name] = self.member_state(data, k)
-            elif name == "weights_norm":
-                out[name] = data[:, 3 * k:3 * k + 3]
             else:
-                out[name] = data[:, k * n:(k + 1) * n]
+                width = data.shape[1] // K
+                out[name] = data[:, k * width:(k + 1) * width]
         return out
 
 
 def check_members(members: list) -> None:
-    """ValueError unless the members (DiagramConfigs or Scenarios, presets
-    expanded) share the structure the prototype builds."""
+    """ValueError naming the field unless the members (DiagramConfigs or
+    Scenarios, presets expanded) share one structure that an ensemble of
+    them can build (see the module docstring)."""
     if not members:
         raise ValueError("ensemble: needs at least one member")
     first = members[0]
-    h = first.control_period
     for k, c in enumerate(members):
         where = f"members[{k}]"
-        if not isinstance(c.controller, AdaptiveNNConfig):
-            raise ValueError(f"{where}.controller: the prototype has the AdaptiveNNConfig only")
-        if not (h > 0 and c.control_period == h and c.plant.time_step == h):
-            raise ValueError(f"{where}: the prototype is study mode: one control_period > 0 "
-                             "and plant.time_step equal to it for every member")
-        if not isinstance(c.observer, MomentumObserverConfig) or c.observer_torque != "applied":
-            raise ValueError(f"{where}.observer: the prototype has the momentum observer fed "
-                             "the applied torque only")
-        if not isinstance(c.admittance, AdmittanceConfig) or c.admittance.form != \
-                first.admittance.form:
-            raise ValueError(f"{where}.admittance: one joint-space form for every member")
-        if c.compensator is not None:
-            raise ValueError(f"{where}.compensator: the prototype has none")
-        same = ("gravity_compensation", "log_period")
-        if any(getattr(c, s) != getattr(first, s) for s in same) or \
-                c.saturation.enabled != first.saturation.enabled or \
-                len(c.trajectory.terms) != len(first.trajectory.terms) or \
-                (c.external_torque is None) != (first.external_torque is None):
-            raise ValueError(f"{where}: differs in structure from members[0] (gravity "
-                             "compensation, log period, saturation on/off, number of "
-                             "trajectory terms, external torque on/off)")
+        same = ("control_period", "gravity_compensation", "log_period", "observer_torque")
+        for name in same:
+            if getattr(c, name) != getattr(first, name):
+                raise ValueError(f"{where}.{name}: must be the same for every member")
+        kinds = {"controller": c.controller, "observer": c.observer,
+                 "admittance": c.admittance, "compensator": c.compensator,
+                 "external_torque": c.external_torque}
+        for name, value in kinds.items():
+            if type(value) is not type(getattr(first, name)):
+                raise ValueError(f"{where}.{name}: must be of the same kind for every member")
+        if c.saturation.enabled != first.saturation.enabled:
+            raise ValueError(f"{where}.saturation.enabled: must be the same for every member")
+        if len(c.trajectory.terms) != len(first.trajectory.terms):
+            raise ValueError(f"{where}.trajectory.terms: must be as many for every member")
+        if isinstance(c.admittance, AdmittanceConfig) and \
+                c.admittance.form != first.admittance.form:
+            raise ValueError(f"{where}.admittance.form: must be the same for every member")
+    if len(members) > 1:
+        _check_batched(first)
 
 
-def _trajectory(members, n: int) -> TrajectoryConfig:
-    terms = [SinusoidTerm(**{name: side_by_side(
-        [getattr(c.trajectory.terms[j], name) for c in members], n)
-        for name in ("amplitude", "frequency", "phase")})
-        for j in range(len(members[0].trajectory.terms))]
-    return TrajectoryConfig(offset=side_by_side([c.trajectory.offset for c in members], n),
-                            terms=terms)
+def _check_batched(config) -> None:
+    """ValueError naming the field of structure that K > 1 members do not
+    have on the member axis (such a run runs alone)."""
+    alone = "runs alone, not in an ensemble of K > 1 members"
+    if getattr(config, "sensors", None) is not None:
+        raise ValueError(f"sensors: a run with sensors {alone}")
+    if config.plant.joint_friction is not None:
+        raise ValueError(f"plant.joint_friction: a run with joint friction {alone}")
+    if config.admittance is not None and not isinstance(config.admittance, AdmittanceConfig):
+        raise ValueError(f"admittance: the task-space admittance {alone}")
+    if not isinstance(config.controller, AdaptiveNNConfig):
+        raise ValueError(f"controller: a {type(config.controller).__name__} {alone}")
+    if not isinstance(config.observer, MomentumObserverConfig):
+        raise ValueError(f"observer: a {type(config.observer).__name__} {alone}")
+    if config.observer_torque != "applied":
+        raise ValueError(f"observer_torque: {config.observer_torque!r} {alone}")
 
 
-@dataclass
-class _Wiring:
-    builder: DiagramBuilder
-    wires: dict[str, OutputPort] = field(default_factory=dict)
-    systems: dict[str, System] = field(default_factory=dict)
-
-    def add(self, name: str, system: System) -> System:
-        system.set_name(name)
-        self.builder.AddSystem(system)
-        self.systems[name] = system
-        return system
-
-
-@dataclass
-class _PlantShim:
-    """What GravityCompensation reads of a nominal model: n and the plant."""
-
-    n: int
-    plant: object
-
-
-def build_ensemble(members: list) -> EnsembleHandles:
-    """The ensemble diagram of the members (DiagramConfigs or Scenarios in
-    study mode, see :func:`check_members`); member k is ``members[k]``."""
+def build_ensemble(members: list, custom: dict | None = None) -> EnsembleHandles:
+    """The ensemble diagram of the members (DiagramConfigs or Scenarios,
+    see :func:`check_members`); member k is ``members[k]``. ``custom``
+    (slot → system, as ``build_diagram``'s) with one member only."""
     members = [copy.deepcopy(c) for c in members]
     for c in members:
         c.validate()
     check_members(members)
-    K, first = len(members), members[0]
-    b = _Wiring(DiagramBuilder())
-    plant = add_ensemble_plant(b.builder, [c.plant for c in members])
-    n = plant.spec.num_joints
-    Kn = K * n
-    nominal_plant = make_ensemble_nominal_plant(
-        [c.nominal_plant if c.nominal_plant is not None else c.plant for c in members])
-    nominal = EnsembleNominalModel(nominal_plant, plant.spec, K)
-    limits = [(np.array([nominal_plant.GetJointByName(j, i).position_lower_limits()[0]
-                         for j in plant.spec.joint_names]),
-               np.array([nominal_plant.GetJointByName(j, i).position_upper_limits()[0]
-                         for j in plant.spec.joint_names]))
-              for i in member_instances(nominal_plant, K)]
-    mbp = plant.plant
-    b.wires["x"] = mbp.get_state_output_port()
-    _add_external_torque(b, members, plant, n)
-    trajectory = b.add("trajectory", SinusoidTrajectory(Kn, _trajectory(members, n)))
-    for name in ("q_d", "v_d", "a_d"):
-        b.wires[name] = trajectory.GetOutputPort(name)
-    h = first.control_period
-    controller = b.add("controller", EnsembleNNController(
-        n, [c.controller for c in members], limits, h, direct_output=True))
-    b.wires["tau_cmd"] = controller.GetOutputPort("tau")
-    b.wires["weights_norm"] = controller.GetOutputPort("weights_norm")
-    saturation = add_saturation(b.builder, Kn, SaturationConfig(
-        enabled=first.saturation.enabled,
-        tau_min=side_by_side([c.saturation.tau_min for c in members], n),
-        tau_max=side_by_side([c.saturation.tau_max for c in members], n)))
-    b.builder.Connect(b.wires["tau_cmd"], saturation.tau_input)
-    tau_applied = saturation.tau_sat_output
-    if first.gravity_compensation:
-        gravity = b.add("gravity_compensation",
-                        GravityCompensation(_PlantShim(Kn, nominal_plant), sample_period=0.0))
-        b.builder.Connect(tau_applied, gravity.GetInputPort("tau"))
-        b.builder.Connect(b.wires["x"], gravity.GetInputPort("x"))
-        tau_applied = gravity.GetOutputPort("tau_applied")
-    b.wires["tau_applied"] = tau_applied
-    b.builder.Connect(tau_applied, mbp.get_actuation_input_port())
-    observer = b.add("observer", EnsembleMomentumObserver(
-        nominal, [c.observer for c in members], h, hold_applied_torque=True))
-    b.builder.Connect(b.wires["x"], observer.GetInputPort("x"))
-    b.builder.Connect(tau_applied, observer.GetInputPort("tau_applied"))
-    b.wires["tau_ext_hat"] = observer.GetOutputPort("tau_ext_hat")
-    admittance = b.add("admittance", EnsembleJointAdmittance(
-        n, [c.admittance for c in members], sample_period=h, discrete_time=True))
-    for name in ("q_d", "v_d", "a_d", "tau_ext_hat"):
-        b.builder.Connect(b.wires[name], admittance.GetInputPort(name))
-    for name in ("q_r", "v_r", "a_r"):
-        b.wires[name] = admittance.GetOutputPort(name)
-    for name in ("q_r", "v_r", "a_r", "x", "tau_ext_hat"):
-        b.builder.Connect(b.wires[name], controller.GetInputPort(name))
-    zeros = b.builder.AddNamedSystem("no_compensator", ConstantVectorSource(np.zeros(Kn)))
-    b.builder.Connect(zeros.get_output_port(), controller.GetInputPort("xi"))
-    loggers = _add_loggers(b, first.log_period)
+    if custom and len(members) > 1:
+        raise ValueError(f"custom: custom systems in the slots ({', '.join(sorted(custom))}) "
+                         "run alone, not in an ensemble of K > 1 members")
+    if custom:
+        check_build_arguments(members[0], custom, type(members[0]), SLOTS)
+    b = _start(members, dict(custom or {}))
+    x0 = _initial_state(b)
+    _add_trajectory(b)
+    _add_external_torque(b)
+    add_position_sensors(b)
+    controller = _add_controller(b)
+    _add_actuation(b)
+    estimate_is_held = _add_observer(b)
+    _add_admittance(b, controller, estimate_is_held)
+    _add_compensator(b, controller)
+    _add_contact_force(b)
+    add_joint_friction(b, x0)
+    loggers = _add_loggers(b)
     diagram = b.builder.Build()
     diagram.set_name("ensemble")
-    x0 = _initial_state(members, plant, n)
-    return EnsembleHandles(diagram, members, plant, nominal, b.systems, loggers, x0)
+    _check_clearance(b, diagram, x0)
+    return EnsembleHandles(diagram, members, b.plant, b.nominal, b.systems, loggers, x0,
+                           b.measured)
 
 
-def _add_external_torque(b: _Wiring, members, plant: EnsemblePlant, n: int) -> None:
-    """The applied torque (or zeros) into the plant; wire ``tau_ext``, the
-    true external torque: the members' generalized contact forces plus it."""
-    K, mbp = len(members), plant.plant
-    applied = b.builder.AddNamedSystem("tau_ext_applied", PassThrough(K * n))
-    b.builder.Connect(applied.get_output_port(),
-                      mbp.get_applied_generalized_force_input_port())
-    if members[0].external_torque is not None:
-        source = b.add("external_torque", EnsembleLinearStateTorque(
-            n, [c.external_torque for c in members]))
-        b.builder.Connect(b.wires["x"], source.get_input_port())
-        b.builder.Connect(source.get_output_port(), applied.get_input_port())
+def _start(members: list, custom: dict) -> _Builder:
+    """The ensemble plant in a new builder and the members' nominal model
+    (one member: a single run's NominalModel) with their joint position
+    limits. Wires: ``x`` and ``tau_ext``, as ``build._start``'s."""
+    builder = DiagramBuilder()
+    plant = add_ensemble_plant(builder, [c.plant for c in members])
+    nominal_configs = [c.nominal_plant if c.nominal_plant is not None else c.plant
+                       for c in members]
+    K = len(members)
+    if K == 1:
+        nominal = NominalModel(make_nominal_plant(nominal_configs[0]), plant.spec)
+        limits = joint_position_limits(nominal.plant, plant.spec)
     else:
-        zeros = b.builder.AddNamedSystem("no_external_torque",
-                                         ConstantVectorSource(np.zeros(K * n)))
-        b.builder.Connect(zeros.get_output_port(), applied.get_input_port())
-    contact = b.builder.AddNamedSystem("contact_torques", Multiplexer([n] * K))
-    for k, instance in enumerate(plant.instances):
-        b.builder.Connect(mbp.get_generalized_contact_forces_output_port(instance),
-                          contact.get_input_port(k))
-    total = b.builder.AddNamedSystem("tau_ext_true", Adder(2, K * n))
-    b.builder.Connect(contact.get_output_port(), total.get_input_port(0))
-    b.builder.Connect(applied.get_output_port(), total.get_input_port(1))
-    b.wires["tau_ext"] = total.get_output_port()
+        nominal_plant = make_ensemble_nominal_plant(nominal_configs)
+        nominal = EnsembleNominalModel(nominal_plant, plant.spec, K)
+        names = plant.spec.joint_names
+        limits = [(np.array([nominal_plant.GetJointByName(j, i).position_lower_limits()[0]
+                             for j in names]),
+                   np.array([nominal_plant.GetJointByName(j, i).position_upper_limits()[0]
+                             for j in names]))
+                  for i in member_instances(nominal_plant, K)]
+    b = _Builder(members[0], custom, builder, plant, nominal, limits,
+                 plant.plant.get_actuation_input_port(), members=members)
+    b.wires["x"] = plant.plant.get_state_output_port()
+    b.wires["tau_ext"] = plant.tau_ext_output
+    return b
 
 
-def _add_loggers(b: _Wiring, period: float) -> dict[str, VectorLogSink]:
-    """A single run's logged wires, K members wide, in one sub-diagram."""
-    wires = [name for name in logged_wires() if name in b.wires]
-    sub = DiagramBuilder()
-    loggers = {}
-    for name in wires:
-        logger = sub.AddNamedSystem(f"log_{name}", VectorLogSink(b.wires[name].size(), period))
-        sub.ExportInput(logger.get_input_port(), name)
-        loggers[name] = logger
-    logs = sub.Build()
-    logs.set_name("logs")
-    b.builder.AddSystem(logs)
-    for name in wires:
-        b.builder.Connect(b.wires[name], logs.GetInputPort(name))
-    return loggers
+def _initial_state(b: _Builder) -> np.ndarray:
+    """[q0 of every member, v0 of every member], each a single run's x0
+    (ValueError naming ``members[k].q0`` outside the joint limits)."""
+    limits = [b.limits] if b.num_members == 1 else b.limits
+    states = []
+    for k, (c, member_limits) in enumerate(zip(b.members, limits, strict=True)):
+        try:
+            states.append(initial_state(c, b.plant.spec, member_limits))
+        except ValueError as error:
+            raise ValueError(f"members[{k}].{error}") from None
+    n = b.n
+    return np.concatenate([x[:n] for x in states] + [x[n:] for x in states])
 
 
-def _initial_state(members, plant: EnsemblePlant, n: int) -> np.ndarray:
-    """[q0 of every member, v0 of every member] (a single run's x0 each)."""
-    q0 = [per_joint(c.q0, n) if c.q0 else np.array(plant.spec.q0) for c in members]
-    v0 = [per_joint(c.v0, n) if c.v0 else np.zeros(n) for c in members]
-    return np.concatenate(q0 + v0)
+@dataclass
+class _MemberObstacle:
+    """What ``check_obstacle_clearance`` reads: the plant and one obstacle."""
+
+    plant: object
+    obstacle_geometry: object
+
+
+def _check_clearance(b: _Builder, diagram: Diagram, x0: np.ndarray) -> None:
+    """ValueError naming ``members[k].plant.obstacle`` if member k's
+    obstacle penetrates its robot at q0 (the collision filter hides the
+    other members' robots from it)."""
+    if b.plant.obstacle_geometry is None:
+        return
+    context = diagram.CreateDefaultContext()
+    plant = b.plant.plant
+    plant.SetPositions(plant.GetMyMutableContextFromRoot(context), x0[: b.width])
+    for k, obstacle in enumerate(b.plant.obstacle_geometries):
+        check_obstacle_clearance(_MemberObstacle(plant, obstacle), context,
+                                 where=f"members[{k}].plant")

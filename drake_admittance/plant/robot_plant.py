@@ -255,9 +255,9 @@ def _set_contact_properties(props: ProximityProperties, contact: ContactConfig) 
             props.AddProperty("material", name, value)
 
 
-def _add_obstacle(plant, config: PlantConfig):
-    """The obstacle box welded to the world (its collision geometry's id),
-    or None."""
+def add_obstacle(plant, config: PlantConfig, name: str = "obstacle"):
+    """The obstacle box welded to the world (its collision geometry's id,
+    geometry ``name``, the visual one ``{name}_visual``), or None."""
     if config.obstacle is None:
         return None
     o = config.obstacle
@@ -267,15 +267,15 @@ def _add_obstacle(plant, config: PlantConfig):
     )
     box = Box(*o.size)
     geometry = plant.RegisterCollisionGeometry(
-        plant.world_body(), X_WO, box, "obstacle", _contact_properties(config.contact)
+        plant.world_body(), X_WO, box, name, _contact_properties(config.contact)
     )
     plant.RegisterVisualGeometry(
-        plant.world_body(), X_WO, box, "obstacle_visual", np.array([0.6, 0.4, 0.3, 0.6])
+        plant.world_body(), X_WO, box, f"{name}_visual", np.array([0.6, 0.4, 0.3, 0.6])
     )
     return geometry
 
 
-def _assign_contact_roles(plant, scene_graph, instance, config: PlantConfig) -> None:
+def assign_contact_roles(plant, scene_graph, instance, config: PlantConfig) -> None:
     """Contact parameters of the robot's own collision geometries. Without an
     obstacle there is nothing for them to touch (the model has no
     self-collision candidate pairs), so they lose their proximity role: the
@@ -328,12 +328,12 @@ def add_robot_plant(builder: DiagramBuilder, config: PlantConfig) -> PlantHandle
         # make it an unrestricted update that runs before them.
         plant.SetUseSampledOutputPorts(False)
     instance = _load_robot(plant, config)
-    obstacle_geometry = _add_obstacle(plant, config)
+    obstacle_geometry = add_obstacle(plant, config)
     plant.set_contact_model(ContactModel.kPoint)
     plant.set_stiction_tolerance(config.contact.stiction_tolerance)
     plant.Finalize()
     _remove_effort_limits(plant, instance)
-    _assign_contact_roles(plant, scene_graph, instance, config)
+    assign_contact_roles(plant, scene_graph, instance, config)
 
     n = spec.num_joints
     applied = builder.AddNamedSystem("tau_ext_applied", PassThrough(n))
