@@ -1,0 +1,192 @@
+"""The ensemble diagram from a single run's wiring steps: one member equals
+``build_diagram``'s run bit for bit; members at a wall (one obstacle each,
+SAP solving every member's contact in one problem) equal their runs alone
+to the contact solver's tolerance and never touch each other's walls; the
+continuous plant under the error-controlled integrator; the structure an
+ensemble refuses."""
+
+import copy
+import math
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+
+from drake_admittance.config.scenario_file import load_scenario, shipped_scenario_file
+from drake_admittance.controllers.pd_gravity import PdGravityConfig
+from drake_admittance.diagram.assembly import GroundTruthObserver
+from drake_admittance.ensemble.diagram import build_ensemble, check_members
+from drake_admittance.friction.joint_friction import JointFrictionConfig
+from drake_admittance.runs.run import build
+from drake_admittance.sensors.config import SensorsConfig
+from drake_admittance.task_space.admittance import TaskSpaceAdmittanceConfig
+
+WALL = "baxter_wall_admittance"
+# Members at the wall against their runs alone, relative to each signal's
+# scale (its largest magnitude). SAP solves all members' contacts as one
+# problem to its tolerance, so a member's numbers are not its run's to
+# rounding: measured over 1 s of study mode, at most 4e-6 (tau_ext; the
+# contact force 3e-6, x 9e-7).
+WALL_RTOL = 1e-5
+# Two members on the continuous plant share the error-controlled
+# integrator's steps (accuracy 1e-4 over the whole state): measured at most
+# 3e-4 (the contact force; x 4e-5).
+CONTINUOUS_RTOL = 1e-3
+
+
+def _scenario(name: str, override: str = ""):
+    _, scenario = load_scenario(shipped_scenario_file(name), name, override)
+    return scenario
+
+
+def _wall(override: str = "{preset: study}"):
+    """The wall scenario with its sinusoid started the other way, so the
+    hand meets the box after about 0.6 s instead of 3.7 s."""
+    scenario = _scenario(WALL, override)
+    scenario.trajectory.terms[0].phase = [math.pi]
+    return scenario
+
+
+def _run(handles, final_time: float, simulator_config):
+    simulator = Simulator(handles.diagram)
+    ApplySimulatorConfig(simulator_config, simulator)
+    handles.initialize(simulator.get_mutable_context())
+    simulator.Initialize()
+    simulator.AdvanceTo(final_time)
+    return simulator.get_context()
+
+
+def _alone(member, final_time: float) -> dict[str, np.ndarray]:
+    handles = build(copy.deepcopy(member))
+    context = _run(handles, final_time, member.simulator)
+    logs = {name: logger.FindLog(context).data().T for name, logger in handles.loggers.items()}
+    logs["t"] = handles.loggers["x"].FindLog(context).sample_times()
+    return logs
+
+
+def _ensemble(members, final_time: float):
+    ensemble = build_ensemble(members)
+    context = _run(ensemble, final_time, members[0].simulator)
+    return [ensemble.member_logs(context, k) for k in range(len(members))]
+
+
+def _close(got: dict, expected: dict, rtol: float) -> None:
+    assert set(got) == set(expected)
+    for name, value in expected.items():
+        assert got[name].shape == value.shape, name
+        error = np.abs(got[name] - value).max()
+        assert error <= rtol * max(np.abs(value).max(), 1e-300), (name, error)
+
+
+@pytest.mark.parametrize("name, override, final_time", [
+    (WALL, "", 1.0),  # the default continuous mode, at the wall
+    ("baxter_admittance", "{preset: study}", 0.3),
+])
+def test_one_member_ensemble_equals_build_diagram_bit_for_bit(name, override, final_time):
+    scenario = _wall(override) if name == WALL else _scenario(name, override)
+    (logs,) = _ensemble([scenario], final_time)
+    expected = _alone(scenario, final_time)
+    assert set(logs) == set(expected)
+    for wire, value in expected.items():
+        np.testing.assert_array_equal(logs[wire], value, err_msg=wire)
+    if name == WALL:
+        assert np.abs(expected["contact_force"]).max() > 5.0  # the hand met the box
+
+
+def _wall_members(override: str = "{preset: study}", K: int = 3):
+    members = []
+    for k in range(K):
+        m = _wall(override)
+        m.plant.obstacle.position = [0.248, 0.738, 0.22 + 0.03 * k]
+        m.plant.obstacle.rpy_deg = [0.0, 0.0, 159.0 - 4.0 * k]
+        m.admittance.K_d = [20.0 + 10.0 * k]
+        m.plant.contact.point_stiffness = 1.0e4 * (1.0 + 0.5 * k)
+        members.append(m)
+    return members
+
+
+def test_members_at_their_own_walls_equal_their_runs_alone():
+    members = _wall_members()
+    logs = _ensemble(members, 1.0)
+    peaks = []
+    for k, member in enumerate(members):
+        _close(logs[k], _alone(member, 1.0), WALL_RTOL)
+        peaks.append(np.abs(logs[k]["contact_force"]).max())
+    assert min(peaks) > 5.0 and len(set(peaks)) == 3  # each met its own box
+
+
+def test_members_never_touch_each_others_walls():
+    """Member 0's wall in the hand's path, member 1's far away: member 1
+    (the same robot at the same place) feels no contact at all; moving
+    member 0's wall out of reach changes member 1 only within the solver's
+    tolerance."""
+    members = _wall_members(K=2)
+    members[1].plant.obstacle.position = [2.0, 2.0, 2.0]
+    logs = _ensemble(members, 1.0)
+    assert np.abs(logs[0]["contact_force"]).max() > 5.0
+    assert not np.any(logs[1]["contact_force"]) and not np.any(logs[1]["tau_ext"])
+    members[0].plant.obstacle.position = [2.0, -2.0, 2.0]
+    moved = _ensemble(members, 1.0)
+    assert not np.any(moved[0]["contact_force"])
+    _close(moved[1], logs[1], WALL_RTOL)
+
+
+def test_continuous_plant_ensemble_of_two_equals_the_runs_alone():
+    """The continuous plant under the scenario's error-controlled
+    integrator, the sampled observer and controller (per-period weights,
+    which the ensemble's controller has), at the wall."""
+    members = _wall_members("{controller: {weight_update: per_period}}", K=2)
+    assert members[0].plant.time_step == 0.0
+    logs = _ensemble(members, 1.0)
+    for k, member in enumerate(members):
+        _close(logs[k], _alone(member, 1.0), CONTINUOUS_RTOL)
+        assert np.abs(logs[k]["contact_force"]).max() > 5.0
+
+
+@pytest.mark.skip(reason="needs the batched controller")
+def test_default_continuous_mode_ensemble_equals_the_runs_alone():
+    """The default mode: continuous plant and continuous weights."""
+    members = _wall_members("", K=2)
+    logs = _ensemble(members, 1.0)
+    for k, member in enumerate(members):
+        _close(logs[k], _alone(member, 1.0), CONTINUOUS_RTOL)
+
+
+def _refused(change, match: str) -> None:
+    members = _wall_members(K=2)
+    change(members[1])
+    if match.startswith("members[1]"):
+        with pytest.raises(ValueError, match=match.replace("[", r"\[").replace("]", r"\]")):
+            build_ensemble(members)
+        return
+    change(members[0])
+    with pytest.raises(ValueError, match=match):
+        build_ensemble(members)
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda m: setattr(m, "sensors", SensorsConfig()), "sensors"),
+    (lambda m: setattr(m.plant, "joint_friction", JointFrictionConfig()),
+     "plant.joint_friction"),
+    (lambda m: setattr(m, "admittance", TaskSpaceAdmittanceConfig()), "admittance"),
+    (lambda m: setattr(m, "controller", PdGravityConfig()), "controller"),
+    (lambda m: setattr(m, "observer", GroundTruthObserver()), "observer"),
+    (lambda m: setattr(m, "observer_torque", "commanded"), "observer_torque"),
+    (lambda m: setattr(m.plant, "obstacle", None), "members[1].plant.obstacle"),
+    (lambda m: setattr(m.plant.contact, "stiction_tolerance", 1e-4),
+     "members[1].plant.contact.stiction_tolerance"),
+    (lambda m: setattr(m, "log_period", 0.01), "members[1].log_period"),
+    (lambda m: setattr(m.admittance, "form", "CK"), "members[1].admittance.form"),
+])
+def test_structure_an_ensemble_does_not_have_is_refused(change, match):
+    _refused(change, match)
+
+
+def test_custom_systems_and_unbatched_structure_run_with_one_member():
+    members = _wall_members(K=2)
+    with pytest.raises(ValueError, match="custom"):
+        build_ensemble(members, custom={"controller": build(members[0]).systems["controller"]})
+    one = _wall_members("", K=1)  # the default mode, continuous weights
+    one[0].observer = GroundTruthObserver()
+    check_members(one)
+    assert "observer" not in build_ensemble(one).systems
