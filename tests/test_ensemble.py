@@ -307,5 +307,9 @@ def test_members_that_differ_in_structure_are_refused():
     members[1].compensator = None
     check_members(members)
     members[1].plant.time_step = 0.0
-    with pytest.raises(ValueError, match="study mode"):
+    with pytest.raises(ValueError, match=r"members\[1\]\.plant\.time_step"):
+        check_members(members)
+    members[1].plant.time_step = members[0].plant.time_step
+    members[1].control_period = 0.002
+    with pytest.raises(ValueError, match=r"members\[1\]\.control_period"):
         check_members(members)

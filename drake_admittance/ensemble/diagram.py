@@ -66,6 +66,7 @@ from drake_admittance.ensemble.nominal import EnsembleNominalModel, member_insta
 from drake_admittance.ensemble.plant import (
     EnsemblePlant,
     add_ensemble_plant,
+    check_member_plants,
     make_ensemble_nominal_plant,
 )
 from drake_admittance.plant.nominal_model import NominalModel
@@ -176,6 +177,7 @@ def check_members(members: list) -> None:
         if isinstance(c.admittance, AdmittanceConfig) and \
                 c.admittance.form != first.admittance.form:
             raise ValueError(f"{where}.admittance.form: must be the same for every member")
+    check_member_plants([c.plant for c in members])
     if len(members) > 1:
         _check_batched(first)
 
