@@ -190,3 +190,21 @@ def test_custom_systems_and_unbatched_structure_run_with_one_member():
     one[0].observer = GroundTruthObserver()
     check_members(one)
     assert "observer" not in build_ensemble(one).systems
+
+
+def test_planar_arms_at_their_own_boxes_equal_their_runs_alone():
+    """The planar collision study (Figs 16-19) in study mode, its sinusoid
+    at 1 rad/s so the arm meets the box within the horizon; member k's box
+    yawed by −5k deg. Measured: 3e-12 of each signal's scale."""
+    members = []
+    for k in range(3):
+        _, m = load_scenario(shipped_scenario_file("planar_collision_admittance"),
+                             "planar_collision_admittance",
+                             "{control_period: 0.001, preset: study}")
+        m.plant.obstacle.rpy_deg = [0.0, 0.0, 50.6 - 5.0 * k]
+        m.trajectory.terms[0].frequency = [1.0]
+        members.append(m)
+    logs = _ensemble(members, 3.0)
+    for k, member in enumerate(members):
+        _close(logs[k], _alone(member, 3.0), WALL_RTOL)
+        assert np.abs(logs[k]["contact_force"]).max() > 20.0

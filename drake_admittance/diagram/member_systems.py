@@ -6,11 +6,12 @@ single-run system built from ``b.config``, today's diagram; K > 1 members
 get one system on the member axis built from the members' configs
 ``b.members`` (K n-wide ports, member-major: entry k n + i is joint i of
 member k). The shipped C++ blocks (trajectory, saturation, gravity
-compensation, joint admittance) take the members' numbers side by side;
-the Python systems that are not yet on the member axis are the classes of
-``ensemble/`` (:class:`EnsembleNNController`,
-:class:`EnsembleMomentumObserver`, :class:`EnsembleLinearStateTorque`),
-which this module alone constructs.
+compensation, joint admittance) take the members' numbers side by side.
+The Python systems of K > 1 members are the classes of ``ensemble/``
+(:class:`EnsembleNNController`: the sampled NN controller with per-period
+weights; :class:`EnsembleMomentumObserver`: the sampled observer;
+:class:`EnsembleLinearStateTorque`: the linear state law), which this
+module alone constructs; an ensemble has no saturation compensator.
 """
 
 from __future__ import annotations
