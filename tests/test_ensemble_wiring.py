@@ -15,6 +15,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from drake_admittance.config.scenario_file import load_scenario, shipped_scenario_file
 from drake_admittance.controllers.pd_gravity import PdGravityConfig
 from drake_admittance.diagram.assembly import GroundTruthObserver
+from drake_admittance.diagram.simulate import collect_logs
 from drake_admittance.ensemble.diagram import build_ensemble, check_members
 from drake_admittance.friction.joint_friction import JointFrictionConfig
 from drake_admittance.runs.run import build
@@ -81,14 +82,32 @@ def _close(got: dict, expected: dict, rtol: float) -> None:
 @pytest.mark.parametrize("name, override, final_time", [
     (WALL, "", 1.0),  # the default continuous mode, at the wall
     ("baxter_admittance", "{preset: study}", 0.3),
+    # One member has what an ensemble of more refuses: sensors, the
+    # actuation delay, joint friction.
+    ("baxter_admittance", "{preset: study, sensors: {position_noise_std: [1.0e-4], "
+     "torque_noise_std: [0.1], delay_periods: 2, encoder_ticks_per_revolution: [40000], "
+     "velocity: {source: finite_difference, cutoff_hz: 50.0}, seed: 3}, plant: "
+     "{joint_friction: {coulomb: [0.3], viscous: [0.1], regularization_velocity: 1.0}}}",
+     0.3),
 ])
 def test_one_member_ensemble_equals_build_diagram_bit_for_bit(name, override, final_time):
     scenario = _wall(override) if name == WALL else _scenario(name, override)
-    (logs,) = _ensemble([scenario], final_time)
-    expected = _alone(scenario, final_time)
+    ensemble = build_ensemble([scenario])
+    context = _run(ensemble, final_time, scenario.simulator)
+    logs = ensemble.member_logs(context, 0)
+    alone = build(copy.deepcopy(scenario))
+    alone_context = _run(alone, final_time, scenario.simulator)
+    expected = {name: logger.FindLog(alone_context).data().T
+                for name, logger in alone.loggers.items()}
+    expected["t"] = alone.loggers["x"].FindLog(alone_context).sample_times()
     assert set(logs) == set(expected)
     for wire, value in expected.items():
         np.testing.assert_array_equal(logs[wire], value, err_msg=wire)
+    signals = ensemble.member_signals(context, 0)
+    expected_signals = collect_logs(alone, alone_context)
+    assert set(signals) == set(expected_signals)
+    for signal, value in expected_signals.items():
+        np.testing.assert_array_equal(signals[signal], value, err_msg=signal)
     if name == WALL:
         assert np.abs(expected["contact_force"]).max() > 5.0  # the hand met the box
 

@@ -62,6 +62,7 @@ from drake_admittance.diagram.realism import (
     add_position_sensors,
     initialize_sensors,
 )
+from drake_admittance.diagram.signals import split_logs
 from drake_admittance.ensemble.nominal import EnsembleNominalModel, member_instances
 from drake_admittance.ensemble.plant import (
     EnsemblePlant,
@@ -149,6 +150,17 @@ class EnsembleHandles:
                 width = data.shape[1] // K
                 out[name] = data[:, k * width:(k + 1) * width]
         return out
+
+
+    def member_signals(self, context, k: int) -> dict[str, np.ndarray]:
+        """Member k's logs as the registry's signals, as
+        ``simulate.collect_logs`` gives a single run's (``x`` split into
+        ``q`` and ``v``, ``t`` the sample times)."""
+        wires = self.member_logs(context, k)
+        times = wires.pop("t", None)
+        if times is None:
+            return {}
+        return {"t": times.copy(), **split_logs(wires, self.n)}
 
 
 def check_members(members: list) -> None:
