@@ -227,3 +227,12 @@ def test_planar_arms_at_their_own_boxes_equal_their_runs_alone():
     for k, member in enumerate(members):
         _close(logs[k], _alone(member, 3.0), WALL_RTOL)
         assert np.abs(logs[k]["contact_force"]).max() > 20.0
+
+
+def test_an_obstacle_through_its_members_robot_at_q0_is_refused():
+    members = _wall_members(K=3)
+    build_ensemble(members)
+    members[1].plant.obstacle.size = [3.0, 3.0, 3.0]
+    members[1].plant.obstacle.position = [0.0, 0.0, 0.0]
+    with pytest.raises(ValueError, match=r"members\[1\]\.plant\.obstacle: overlaps the robot"):
+        build_ensemble(members)
