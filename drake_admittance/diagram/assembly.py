@@ -1,7 +1,9 @@
 """The steps of :func:`drake_admittance.diagram.build.build_diagram`: the
 diagram under construction (:class:`_Builder`) and each subsystem added and
 wired to it (trajectory, external torque, controller, actuation, observer,
-admittance, compensator, contact force, loggers)."""
+admittance, compensator, contact force, loggers). The same steps build the
+diagram of K members (``ensemble.diagram.build_ensemble``): each slot's
+system comes from ``member_systems``, every joint-wide wire K n wide."""
 
 from dataclasses import dataclass, field
 from typing import Any

@@ -203,7 +203,11 @@ def make_ensemble_nominal_plant(configs: list[PlantConfig]) -> MultibodyPlant:
     """The members' nominal models (``configs[k]``, as
     :func:`robot_plant.make_nominal_plant` builds a single run's) as the
     model instances of one finalized continuous plant without SceneGraph."""
-    spec = check_member_plants([c for c in configs])
+    for k, c in enumerate(configs):
+        if c.robot != configs[0].robot:
+            raise ValueError(f"members[{k}].nominal_plant.robot: must be the same for every "
+                             "member of an ensemble")
+    spec = robot_spec(configs[0].robot)
     plant = MultibodyPlant(time_step=0.0)
     instances = [load_member(plant, c, k) for k, c in enumerate(configs)]
     plant.Finalize()
