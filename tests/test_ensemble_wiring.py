@@ -236,3 +236,26 @@ def test_an_obstacle_through_its_members_robot_at_q0_is_refused():
     members[1].plant.obstacle.position = [0.0, 0.0, 0.0]
     with pytest.raises(ValueError, match=r"members\[1\]\.plant\.obstacle: overlaps the robot"):
         build_ensemble(members)
+
+
+def _system_names(diagram) -> list[str]:
+    names = []
+    for system in diagram.GetSystems():
+        names.append(system.get_name())
+        if hasattr(system, "GetSystems"):
+            names += [f"{system.get_name()}/{s}" for s in _system_names(system)]
+    return sorted(names)
+
+
+@pytest.mark.parametrize("name", [
+    "baxter_admittance", "baxter_wall_tracking", "baxter_task_space_admittance",
+    "planar_collision_impedance", "planar_saturation_compensated", "panda_wall_admittance",
+])
+def test_one_member_ensemble_is_build_diagrams_diagram(name):
+    """The same systems, names and ports (a shipped scenario of each
+    structure: task space, adaptive impedance, compensator, wall)."""
+    scenario = _scenario(name)
+    ensemble, alone = build_ensemble([scenario]), build(copy.deepcopy(scenario))
+    assert _system_names(ensemble.diagram) == _system_names(alone.diagram)
+    assert {k: v.get_input_port().size() for k, v in ensemble.loggers.items()} == \
+        {k: v.get_input_port().size() for k, v in alone.loggers.items()}
