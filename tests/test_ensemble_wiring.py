@@ -31,7 +31,8 @@ WALL = "baxter_wall_admittance"
 WALL_RTOL = 1e-5
 # Two members on the continuous plant share the error-controlled
 # integrator's steps (accuracy 1e-4 over the whole state): measured at most
-# 3e-4 (the contact force; x 4e-5).
+# 3e-4 with per-period weights and 4e-4 with continuous ones (the contact
+# force; x 4e-5).
 CONTINUOUS_RTOL = 1e-3
 
 
