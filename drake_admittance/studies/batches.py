@@ -24,8 +24,9 @@ def _key(scenario) -> tuple:
 def _batchable(scenario) -> bool:
     from drake_admittance.ensemble.diagram import check_members
 
-    try:
-        check_members([scenario.diagram_config()])
+    config = scenario.diagram_config()
+    try:  # two members: the checks of what K > 1 members build
+        check_members([config, config])
     except (ValueError, TypeError, AttributeError):
         return False
     return True
