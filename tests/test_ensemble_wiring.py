@@ -260,3 +260,23 @@ def test_one_member_ensemble_is_build_diagrams_diagram(name):
     assert _system_names(ensemble.diagram) == _system_names(alone.diagram)
     assert {k: v.get_input_port().size() for k, v in ensemble.loggers.items()} == \
         {k: v.get_input_port().size() for k, v in alone.loggers.items()}
+
+
+def test_members_with_the_compensator_equal_their_runs_alone():
+    # IV-B's saturated s0 with the paper's compensator, study mode: each
+    # member its own K_xi, mu and limit on s0. Free space, the discrete
+    # plant: every member's numbers are its run's to rounding.
+    members = []
+    for k in range(3):
+        m = _scenario("baxter_saturation_paper", "{preset: study}")
+        m.compensator.K_xi = [25.0 - 5.0 * k] + [0.0] * 6
+        m.compensator.mu = 1.0 + 0.5 * k
+        m.saturation.tau_max = [2.2 + 0.3 * k] + list(m.saturation.tau_max[1:])
+        m.saturation.tau_min = [-(2.2 + 0.3 * k)] + list(m.saturation.tau_min[1:])
+        members.append(m)
+    assert members[0].compensator is not None and members[0].saturation.enabled
+    logs = _ensemble(members, 0.5)
+    assert "xi" in logs[0] and np.abs(logs[0]["xi"]).max() > 0  # the compensator acts
+    for member, got in zip(members, logs, strict=True):
+        _close(got, _alone(member, 0.5), 1e-12)
+    assert not np.array_equal(logs[0]["xi"], logs[1]["xi"])
