@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from drake_admittance.controllers.adaptive_nn import AdaptiveNNConfig, AdaptiveNNController
-from drake_admittance.ensemble.controller import EnsembleNNController
 from drake_admittance.ensemble.diagram import build_ensemble, check_members
 from drake_admittance.ensemble.external_torque import EnsembleLinearStateTorque
 from drake_admittance.ensemble.nominal import EnsembleNominalModel
@@ -121,7 +120,8 @@ def test_batched_nn_controller_equals_three_single_controllers(direct):
     limits = joint_position_limits(make_nominal_plant(PlantConfig()), BAXTER)
     singles = [AdaptiveNNController(N, c, limits, sample_period=H, direct_output=direct)
                for c in configs]
-    batched = EnsembleNNController(N, configs, [limits] * 3, H, direct_output=direct)
+    batched = AdaptiveNNController(N, configs, [limits] * 3, sample_period=H,
+                                   direct_output=direct)
     contexts = [s.CreateDefaultContext() for s in singles]
     context = batched.CreateDefaultContext()
     rng = np.random.default_rng(1)

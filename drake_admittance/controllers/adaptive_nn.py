@@ -1,96 +1,41 @@
-"""Adaptive RBF neural-network controller (eqs. 25–26, 31–32)."""
-
-from dataclasses import dataclass, field
+"""Adaptive RBF neural-network controller (eqs. 25–26, 31–32), for one run
+or K members side by side (see ``controllers.base``)."""
 
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import ValueProducer
 
-from drake_admittance.common.validation import (
-    choices,
-    per_joint,
-    require_nonnegative,
-    require_positive,
+from drake_admittance.common.validation import per_joint
+from drake_admittance.controllers.adaptive_nn_config import (
+    WEIGHT_UPDATES,
+    AdaptiveNNConfig,
+    NetworkGains,
+    position_ranges,
 )
 from drake_admittance.controllers.base import ControllerBase
-from drake_admittance.controllers.rbf import RbfConfig, RbfFeatures, SharedRbfFeatures
-from drake_admittance.controllers.tracking_law import (
-    ROBUST_TERMS,
-    check_tracking_gains,
-    tracking_gains,
-)
+from drake_admittance.controllers.members import as_members, require_shared
+from drake_admittance.controllers.rbf import RbfFeatures, SharedRbfFeatures
+from drake_admittance.controllers.tracking_law import member_tracking_gains
 
-WEIGHT_UPDATES = ("continuous", "per_period")
+__all__ = ["WEIGHT_UPDATES", "AdaptiveNNConfig", "AdaptiveNNController", "NetworkGains",
+           "position_ranges"]
 
-
-@dataclass
-class NetworkGains:
-    """Learning rate Θ and σ-modification δ of one network, per joint (row i)."""
-
-    # Learning rate Θ per joint.
-    theta: list[float] = field(default_factory=lambda: [0.01])
-    # σ-modification δ per joint: the weights' leakage −Θδŵ.
-    delta: list[float] = field(default_factory=lambda: [15.0])
-
-    def check(self, n: int, where: str) -> None:
-        require_positive(per_joint(self.theta, n, f"{where}.theta"), f"{where}.theta")
-        require_nonnegative(per_joint(self.delta, n, f"{where}.delta"), f"{where}.delta")
+# The fields of the config that are the controller's structure: equal for
+# every member.
+SHARED_FIELDS = ("robust_term", "e_q_coupling", "tau_ext_feedforward", "weight_update",
+                 "rbf.num_nodes")
 
 
-@choices(robust_term=ROBUST_TERMS, weight_update=WEIGHT_UPDATES)
-@dataclass
-class AdaptiveNNConfig:
-    """Gains of the adaptive RBF controller; the defaults are the paper's
-    (section IV-A) where they are scalar."""
-
-    # Sliding-variable gain K [1/s] in e_v = ė_q + K e_q.
-    K: list[float] = field(default_factory=lambda: [10.0])
-    # Feedback gain K_v [N·m·s/rad]; Baxter: [5, 6, 5, 4, 1, 1, 1].
-    K_v: list[float] = field(default_factory=lambda: [5.0])
-    # Robust gain K_s [N·m].
-    K_s: list[float] = field(default_factory=lambda: [2.0])
-    # "sign": the literal K_s sgn(e_v); "boundary_layer": K_s tanh(e_v / φ);
-    # "none": no robust term.
-    robust_term: str = "boundary_layer"
-    # Boundary-layer width φ [rad/s] per joint. Narrower is closer to sgn but
-    # stiffer: in continuous time on the Baxter (wrist inertia ~1e-3 kg·m²)
-    # 0.05 costs ~19,000 integrator steps per simulated second, 0.2 ~5,300,
-    # 1.0 ~1,700; with a sampled controller (control_period h) it must keep
-    # (K_v + K_s/φ)·h/I < 2 on every joint (tracking_law.sampled_loop_factors).
-    boundary_width: list[float] = field(default_factory=lambda: [0.2])
-    # Coefficient of e_q in eq. (26). +1 makes the Lyapunov cross terms cancel
-    # (see AdaptiveNNController); the paper prints −1.
-    e_q_coupling: float = 1.0
-    # Subtract the estimated external torque, as eq. (26) does.
-    tau_ext_feedforward: bool = True
-    # How the weights follow the update laws (31)-(32): "continuous" (the
-    # default): continuous states under the error-controlled integrator;
-    # "per_period" (sampled controller only, control_period > 0): the exact
-    # solution over each period as discrete state (AdaptiveNNController).
-    weight_update: str = "continuous"
-    # Update-law gains of the inertia network D̂(q).
-    D: NetworkGains = field(default_factory=NetworkGains)
-    # Update-law gains of the Coriolis network Ĉ(q, q̇).
-    C: NetworkGains = field(default_factory=NetworkGains)
-    # Update-law gains of the gravity network Ĝ(q).
-    G: NetworkGains = field(default_factory=NetworkGains)
-    # Layout of the networks' Gaussian nodes.
-    rbf: RbfConfig = field(default_factory=RbfConfig)
-
-    def check(self, n: int, where: str) -> None:
-        check_tracking_gains(self, n, where)
-
-
-def position_ranges(
-    rbf: RbfConfig, limits: tuple[np.ndarray, np.ndarray], n: int
-) -> tuple[np.ndarray, np.ndarray]:
-    """The RBF position range: the config's, or the joint limits (±π where
-    infinite)."""
-    if rbf.q_min or rbf.q_max:
-        return per_joint(rbf.q_min, n), per_joint(rbf.q_max, n)
-    lower = np.where(np.isfinite(limits[0]), limits[0], -np.pi)
-    upper = np.where(np.isfinite(limits[1]), limits[1], np.pi)
-    return lower, upper
+def member_limits(position_limits, num_members: int) -> list:
+    """The members' (lower, upper) joint limits: a list of K pairs as given,
+    or one pair for every member."""
+    if (isinstance(position_limits, list) and position_limits
+            and isinstance(position_limits[0], (tuple, list))):
+        if len(position_limits) != num_members:
+            raise ValueError(f"controller: {len(position_limits)} position limits for "
+                             f"{num_members} members")
+        return position_limits
+    return [position_limits] * num_members
 
 
 class AdaptiveNNController(ControllerBase):
@@ -144,12 +89,25 @@ class AdaptiveNNController(ControllerBase):
     The robust term is the literal K_s sgn(e_v) (``robust_term: sign``), or
     the boundary layer K_s tanh(e_v/φ) that practitioners use.
 
-    Ports: the controller contract (see ``controller_base``); ``tau``
+    Ports: the controller contract (see ``controllers.base``); ``tau``
     depends on every input and the weights, ``e_v`` on q_r, v_r and x. An
     extra output ``weights_norm`` [3] gives the Frobenius norms of Ŵ_D, Ŵ_C
     and Ŵ_G.
 
     State: the weights [Ŵ_D, Ŵ_C, Ŵ_G], 2n²m + nm entries, Ŵ(0) = 0.
+
+    **Members.** ``config`` may be a list of K configs and
+    ``position_limits`` a list of K (lower, upper) pairs (or one pair for
+    all): the controller is then K of these controllers side by side on the
+    member axis of ``controllers.base`` (every port K times as wide,
+    ``weights_norm`` [3K], member k's three norms at 3k), and one config is
+    K = 1 of the same code. Member k has its own gains K, K_v, K_s, φ, Θ,
+    δ and RBF box (position range, v_max, width factor); ``robust_term``,
+    ``e_q_coupling``, ``tau_ext_feedforward``, ``weight_update`` and
+    ``rbf.num_nodes`` are structure, the same for every member. The
+    weights are K blocks of 2n²m + nm entries, member k's at
+    k (2n²m + nm), each in the layout above; every array of the law below
+    has a leading member axis.
 
     **Per-period weight update** (``weight_update: per_period``, sampled
     controller only). In the sampled loop the update laws above are, per
@@ -161,9 +119,11 @@ class AdaptiveNNController(ControllerBase):
         ŵ(t) = e^{−a (t − t_k)} ŵ(t_k) + (1 − e^{−a (t − t_k)})/a · F_k
                (a = 0, i.e. δ = 0: ŵ(t_k) + (t − t_k) F_k),
 
-    so the weights are then discrete state [F_k, Ŵ(t_k), t_k] held with the
-    sample (and Ŵ(t_k + h) from it, which the next sample reads), and Ŵ(t)
-    at any t in the period is that formula: the same law,
+    so the weights are then discrete state [Ŵ(t_k), r_k, t_k] held with
+    the sample, F_k being (Θ e_v) ⊗ r_k with the e_v held beside it (the
+    regressor r_k of :meth:`_compute_signal_terms`), and Ŵ(t) at any t in
+    the period is that formula (at t_{k+1} it is the Ŵ(t_{k+1}) the next
+    sample holds): the same law,
     solved exactly where the continuous default integrates it to the
     integrator's accuracy. The torque at t_{k+1} uses Ŵ(t_{k+1}) from it,
     as the default uses the integrated Ŵ(t_{k+1}). The integrator then
@@ -173,97 +133,113 @@ class AdaptiveNNController(ControllerBase):
     def __init__(
         self,
         n: int,
-        config: AdaptiveNNConfig,
-        position_limits: tuple[np.ndarray, np.ndarray],
+        config: AdaptiveNNConfig | list[AdaptiveNNConfig],
+        position_limits,
         sample_period: float = 0.0,
         direct_output: bool = False,
     ):
-        self._gains = tracking_gains(config, n)
-        m = config.rbf.num_nodes
+        configs = as_members(config)
+        require_shared(configs, SHARED_FIELDS)
+        K = len(configs)
+        self._gains = member_tracking_gains(configs, n)
+        m = configs[0].rbf.num_nodes
         self._m = m
         self._sizes = (n * n * m, n * n * m, n * m)
         num_weights = sum(self._sizes)
-        self._num_weights = num_weights
-        self._per_period = config.weight_update == "per_period"
+        self._num_weights = num_weights  # per member
+        self._width = 2 * n * m + m
+        self._per_period = configs[0].weight_update == "per_period"
+        if self._per_period and not sample_period > 0:
+            raise ValueError("controller.weight_update: per_period needs a sampled "
+                             "controller (a control period > 0)")
         # Sampled: the forcing term of the update laws is held with s_k; per
-        # period also the weights at t_k, t_k itself and the weights at
-        # t_k + h, where the next sample's law reads them.
-        held = 3 * num_weights + 1 if self._per_period else num_weights
+        # period instead the weights and the regressor at t_k, and t_k.
+        held = K * (num_weights + self._width) + 1 if self._per_period else K * num_weights
         super().__init__(n, self._gains.K, sample_period, held_size=held,
-                         direct_output=direct_output)
-        gains = {}
-        for name in ("D", "C", "G"):
-            g = getattr(config, name)
-            gains[name] = (per_joint(g.theta, n), per_joint(g.delta, n))
-
-        self._declare_features(config, position_limits, n)
-        # Rates of the update laws: Θ_D, Θ_C, Θ_G per row i [3, n], and Θ_i δ_i
-        # per weight.
-        self._theta_rows = np.stack([gains[k][0] for k in "DCG"])
-        width = self._declare_layout(n, m)
-        self._forcing_outer = np.empty((3 * n, width))
-        self._decay = np.concatenate([
-            np.repeat(gains[k][0] * gains[k][1], size // n)
-            for k, size in zip("DCG", self._sizes, strict=True)
-        ])
+                         direct_output=direct_output, num_members=K)
+        self._declare_features(configs, member_limits(position_limits, K), n)
+        self._declare_update_laws(configs, n)
+        self._declare_layout(n, m)
         if not self._per_period:
-            self.DeclareContinuousState(num_weights)
+            self.DeclareContinuousState(K * num_weights)
         else:
             self._declare_per_period(sample_period, n, m)
         self._declare_caches_and_ports()
 
-    def _declare_features(self, config: AdaptiveNNConfig, position_limits, n: int) -> None:
-        """S(q) and S_C(q, q̇): RBF centres spread over the joint ranges (and
-        ±v_max); S_C's box extends S's by the velocities."""
-        lower, upper = position_ranges(config.rbf, position_limits, n)
-        v_max = np.full(n, config.rbf.v_max)
-        self.features_q = RbfFeatures(lower, upper, config.rbf.num_nodes, config.rbf.width_factor)
-        self.features_qv = RbfFeatures(
-            np.concatenate([lower, -v_max]),
-            np.concatenate([upper, v_max]),
-            config.rbf.num_nodes,
-            config.rbf.width_factor,
-        )
-        # S(q) and S_C(q, q̇) together: S_C's box extends S's by the velocities.
-        self._features = SharedRbfFeatures([self.features_q, self.features_qv])
+    def _declare_features(self, configs: list[AdaptiveNNConfig], limits: list, n: int) -> None:
+        """S(q) and S_C(q, q̇) of every member: RBF centres spread over the
+        joint ranges (and ±v_max); S_C's box extends S's by the velocities.
+        ``features_q`` and ``features_qv`` are member 0's."""
+        self.member_features = []
+        for config, member_limits_k in zip(configs, limits, strict=True):
+            rbf = config.rbf
+            lower, upper = position_ranges(rbf, member_limits_k, n)
+            v_max = np.full(n, rbf.v_max)
+            self.member_features.append([
+                RbfFeatures(lower, upper, rbf.num_nodes, rbf.width_factor),
+                RbfFeatures(np.concatenate([lower, -v_max]), np.concatenate([upper, v_max]),
+                            rbf.num_nodes, rbf.width_factor),
+            ])
+        self.features_q, self.features_qv = self.member_features[0]
+        # S(q) and S_C(q, q̇) of every member together.
+        self._features = SharedRbfFeatures(self.member_features)
 
-    def _declare_layout(self, n: int, m: int) -> int:
+    def _declare_update_laws(self, configs: list[AdaptiveNNConfig], n: int) -> None:
+        """Rates of the update laws: Θ_D, Θ_C, Θ_G per row i [K, 3, n], and
+        a = Θ_i δ_i per weight [K (2n²m + nm)] in the state's layout."""
+        theta_rows, decay = [], []
+        for config in configs:
+            gains = [(per_joint(getattr(config, b).theta, n),
+                      per_joint(getattr(config, b).delta, n)) for b in "DCG"]
+            theta_rows.append(np.stack([theta for theta, _ in gains]))
+            decay.append(np.concatenate([
+                np.repeat(theta * delta, size // n)
+                for (theta, delta), size in zip(gains, self._sizes, strict=True)]))
+        self._theta_rows = np.array(theta_rows)
+        self._decay = np.concatenate(decay)
+
+    def _declare_layout(self, n: int, m: int) -> None:
         """The index maps between the weight state and the row layout Ŵ_row
-        [n, 2nm + m]; returns its width 2nm + m."""
-        num_weights = self._num_weights
-        # _row_index[i]: the state indices of row i of Ŵ_row = [Ŵ_D, Ŵ_C, Ŵ_G]
-        # [n, 2nm + m] (blocks n × n·m, n × n·m, n × m), i.e. of
-        # [ŵ_D[i], ŵ_C[i], ŵ_G[i]] flattened.
+        [K, n, 2nm + m]."""
+        K, num_weights, width = self.num_members, self._num_weights, self._width
+        # _row_index[k, i]: the state indices of row i of member k's
+        # Ŵ_row = [Ŵ_D, Ŵ_C, Ŵ_G] [n, 2nm + m] (blocks n × n·m, n × n·m,
+        # n × m), i.e. of [ŵ_D[i], ŵ_C[i], ŵ_G[i]] flattened.
         a = self._sizes[0]
         index = np.arange(num_weights)
-        self._row_index = np.concatenate([
+        rows = np.concatenate([
             index[:2 * a].reshape(2, n, n * m).transpose(1, 0, 2).reshape(n, 2 * n * m),
             index[2 * a:].reshape(n, m),
         ], axis=1)
+        self._row_index = rows[None] + (num_weights * np.arange(K))[:, None, None]
         # _forcing_index: where each weight's forcing sits in the outer
-        # product (Θ e_v) ⊗ r [3n, 2nm + m] of the rates of rows D, C, G and
-        # the regressor: F_D[i] is row i against φ_D, F_C[i] row n + i
+        # products (Θ e_v) ⊗ r [K, 3n, 2nm + m] of the rates of rows D, C, G
+        # and the regressor: F_D[i] is row i against φ_D, F_C[i] row n + i
         # against φ_C, F_G[i] row 2n + i against S(q).
-        width = 2 * n * m + m
         rows = np.arange(n)[:, None] * width
-        self._forcing_index = np.concatenate([
+        forcing_index = np.concatenate([
             (rows + np.arange(n * m)).ravel(),
             (rows + n * width + n * m + np.arange(n * m)).ravel(),
             (rows + 2 * n * width + 2 * n * m + np.arange(m)).ravel(),
         ])
-        return width
+        self._forcing_index = (forcing_index[None]
+                               + (3 * n * width * np.arange(K))[:, None]).ravel()
+        self._forcing_outer = np.empty((K, 3 * n, width))
+        # Where each member's [‖Ŵ_D‖², ‖Ŵ_C‖², ‖Ŵ_G‖²] sums start.
+        self._norm_starts = (num_weights * np.arange(K)[:, None]
+                             + np.array([0, a, 2 * a])).ravel()
 
     def _declare_per_period(self, sample_period: float, n: int, m: int) -> None:
-        """The held weights' layout, rates and propagation of per-period
-        updates, and the cache of the weights at the context's time."""
+        """The held weights' rates and propagation of per-period updates, and
+        the cache of the weights at the context's time."""
         # Per period the weights are held in the row layout Ŵ_row
-        # [n, 2nm + m], with their rates a = Θδ and the learning rates
+        # [K, n, 2nm + m], with their rates a = Θδ and the learning rates
         # Θ per entry in the same layout; the torque is then Ŵ_row r and
         # the forcing (Θ e_v) ⊗ r, with no gather.
         self._decay_row = self._decay.take(self._row_index)
         self._theta_row = np.concatenate([
-            np.repeat(self._theta_rows[b][:, None], width, axis=1)
-            for b, width in enumerate((n * m, n * m, m))], axis=1)
+            np.repeat(self._theta_rows[:, b, :, None], width, axis=2)
+            for b, width in enumerate((n * m, n * m, m))], axis=2)
         # e^{−a δt} and (1 − e^{−a δt})/a for δt = h, and for the last
         # other δt.
         self._coefficients_h = self._propagation_coefficients(sample_period)
@@ -276,9 +252,12 @@ class AdaptiveNNController(ControllerBase):
                 calc=lambda context, value: value.set_value(
                     self._propagated_weights(context)),
             ),
-            prerequisites_of_calc={self.discrete_state_ticket(self._sample_index),
-                                   self.time_ticket()},
+            prerequisites_of_calc=self._per_period_tickets(),
         )
+
+    def _per_period_tickets(self) -> set:
+        return {self.discrete_state_ticket(self._sample_index),
+                self.discrete_state_ticket(self._e_v_index), self.time_ticket()}
 
     def _declare_caches_and_ports(self) -> None:
         """The law's outputs, the cache of its signal terms and the weights'
@@ -302,13 +281,12 @@ class AdaptiveNNController(ControllerBase):
         )
         self.DeclareVectorOutputPort(
             "weights_norm",
-            3,
+            3 * self.num_members,
             lambda context, output: output.SetFromVector(
                 self.weight_norms(self._weight_vector(context))
             ),
             prerequisites_of_calc=(
-                {self.discrete_state_ticket(self._sample_index), self.time_ticket()}
-                if self._per_period else {self.xc_ticket()}),
+                self._per_period_tickets() if self._per_period else {self.xc_ticket()}),
         )
 
     @property
@@ -321,35 +299,43 @@ class AdaptiveNNController(ControllerBase):
         return "per_period" if self._per_period else "continuous"
 
     def weights(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(Ŵ_D [n, n, m], Ŵ_C [n, n, m], Ŵ_G [n, m]) from the context."""
-        return self.unpack(np.array(self._weight_vector(context)))
+        """(Ŵ_D [n, n, m], Ŵ_C [n, n, m], Ŵ_G [n, m]) from the context; with
+        K > 1 members each with a leading member axis [K, …]."""
+        w = np.array(self._weight_vector(context))
+        return self.unpack(w if self.num_members == 1 else w.reshape(self.num_members, -1))
 
     def _weight_vector(self, context) -> np.ndarray:
-        """Ŵ at the context's time: the continuous state, or per period the
-        exact solution from the held [F_k, Ŵ(t_k), t_k]."""
+        """Ŵ of every member at the context's time, flattened like the
+        continuous state: that state, or per period the exact solution from
+        the held [Ŵ(t_k), r_k, t_k]."""
         if not self._per_period:
             return context.get_continuous_state_vector().value()
-        w = np.empty(self._num_weights)
+        w = np.empty(self.num_members * self._num_weights)
         w[self._row_index] = self._weights_cache.Eval(context)
         return w
 
     def _row_weights(self, context) -> np.ndarray:
-        """Ŵ_row [n, 2nm + m] at the context's time (see
+        """Ŵ_row [K, n, 2nm + m] at the context's time (see
         :meth:`_compute_signal_terms`)."""
         if not self._per_period:
             return context.get_continuous_state_vector().value().take(self._row_index)
         return self._weights_cache.Eval(context)
 
     def _propagated_weights(self, context) -> np.ndarray:
-        W, shape = self._num_weights, self._row_index.shape
+        """Ŵ_row(t) = e^{−a (t − t_k)} Ŵ_row(t_k) + (1 − e^{−a (t − t_k)})/a F_k
+        with F_k = (Θ e_v) ⊗ r_k of the held e_v and r_k."""
+        K, n, width = self.num_members, self._n, self._width
+        size = K * self._num_weights
         held = self.held(context)
-        dt = context.get_time() - held[2 * W]
-        h = self.sample_period
-        if abs(dt - h) <= 1e-9 * h:
-            return held[2 * W + 1:].reshape(shape)  # Ŵ(t_k + h), from the event
-        decay, gain = self._coefficients(dt)
-        forcing, w = held[:W].reshape(shape), held[W:2 * W].reshape(shape)
-        return decay * w + gain * forcing
+        w = held[:size].reshape(K, n, width)
+        r = held[size:size + K * width].reshape(K, 1, width)
+        e_v = context.get_discrete_state(self._e_v_index).value().reshape(K, n)
+        decay, gain = self._coefficients(context.get_time() - held[-1])
+        forcing = np.multiply(self._theta_row, e_v[:, :, None])
+        forcing *= r
+        w_now = np.multiply(decay, w)
+        w_now += gain * forcing
+        return w_now
 
     def _propagation_coefficients(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
         """(e^{−a dt}, (1 − e^{−a dt})/a) per weight in the row layout (dt
@@ -370,34 +356,26 @@ class AdaptiveNNController(ControllerBase):
             self._coefficients_other = (dt, coefficients)
         return coefficients
 
-    def propagate_weights(self, w: np.ndarray, forcing: np.ndarray, dt: float) -> np.ndarray:
-        """ŵ(t + dt) = e^{−a dt} ŵ(t) + (1 − e^{−a dt})/a · F, a = Θδ per
-        weight (dt F where a = 0), for weights and forcing flattened like the
-        continuous state: the update laws solved exactly with the forcing F
-        held."""
-        a_dt = self._decay * dt
-        gain = np.full_like(a_dt, dt)
-        positive = a_dt > 0
-        gain[positive] = -np.expm1(-a_dt[positive]) / self._decay[positive]
-        return np.exp(-a_dt) * w + gain * forcing
-
     def unpack(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(Ŵ_D [n, n, m], Ŵ_C [n, n, m], Ŵ_G [n, m]) of one member's weight
+        vector, or with leading axes of weights [..., 2n²m + nm]."""
         n, m = self._n, self._m
         a, b, _ = self._sizes
+        lead = np.shape(w)[:-1]
         return (
-            w[:a].reshape(n, n, m),
-            w[a : a + b].reshape(n, n, m),
-            w[a + b :].reshape(n, m),
+            w[..., :a].reshape(*lead, n, n, m),
+            w[..., a : a + b].reshape(*lead, n, n, m),
+            w[..., a + b :].reshape(*lead, n, m),
         )
 
     def weight_norms(self, w: np.ndarray) -> np.ndarray:
-        """[‖Ŵ_D‖, ‖Ŵ_C‖, ‖Ŵ_G‖] (Frobenius) of a weight vector."""
-        a, b, _ = self._sizes
-        return np.sqrt(np.add.reduceat(np.square(w), [0, a, a + b]))
+        """[‖Ŵ_D‖, ‖Ŵ_C‖, ‖Ŵ_G‖] (Frobenius) of each member, 3K entries, of
+        the members' weights flattened like the continuous state."""
+        return np.sqrt(np.add.reduceat(np.square(w), self._norm_starts))
 
     def _compute_signal_terms(self, context, signals: np.ndarray | None = None):
-        """(e_q, e_v, r) at :meth:`signals` (or the given ones), with the
-        networks' regressor r = [φ_D, φ_C, S(q)] (2nm + m entries)::
+        """(e_q, e_v [K, n], r [K, 2nm + m]) at :meth:`signals` (or the given
+        ones), with the networks' regressor r = [φ_D, φ_C, S(q)] per member::
 
             φ_D = α̇ ⊗ S(q),  φ_C = α ⊗ S_C(q, q̇)   (Kronecker products),
 
@@ -405,14 +383,14 @@ class AdaptiveNNController(ControllerBase):
         [ŵ_D[i], ŵ_C[i], ŵ_G[i]] flattened (ŵ_D[i, j, k] multiplies α̇_j S_k)."""
         if signals is None:
             signals = self.signals(context)
-        n, m = self._n, self._m
+        K, n, m = self.num_members, self._n, self._m
         e_q, e_v, rates = self._error_terms(signals)
-        S = self._features(signals[: 2 * n])  # [S(q), S_C(q, q̇)]
-        r = np.empty(2 * n * m + m)
+        S = self._features(np.reshape(signals, (K, 5 * n))[:, : 2 * n])  # [K, 2, m]
+        r = np.empty((K, self._width))
         # [α̇, α] ⊗ [S(q), S_C(q, q̇)], row by row.
-        np.multiply(rates.reshape(2, n)[::-1, :, None], S[:, None, :],
-                    out=r[: 2 * n * m].reshape(2, n, m))
-        r[2 * n * m :] = S[0]
+        np.multiply(rates.reshape(K, 2, n)[:, ::-1, :, None], S[:, :, None, :],
+                    out=r[:, : 2 * n * m].reshape(K, 2, n, m))
+        r[:, 2 * n * m :] = S[:, 0]
         return e_q, e_v, r
 
     def _forcing(self, e_v, r, out: np.ndarray | None = None) -> np.ndarray:
@@ -424,12 +402,13 @@ class AdaptiveNNController(ControllerBase):
             F_G[i, :] = Θ_G,i e_v,i S(q),
 
         i.e. F_D[i, j, k] = Θ_D,i e_v,i α̇_j S_k(q) (and the C analogue):
-        one outer product of the rates [Θ_D e_v, Θ_C e_v, Θ_G e_v] with r in
-        a scratch buffer, then a gather of the blocks (so, like the RBF
-        features, not for concurrent threads)."""
+        per member one outer product of the rates [Θ_D e_v, Θ_C e_v,
+        Θ_G e_v] with r in a scratch buffer, then a gather of the blocks (so,
+        like the RBF features, not for concurrent threads)."""
         if out is None:
-            out = np.empty(self._num_weights)
-        np.multiply.outer((self._theta_rows * e_v).ravel(), r, out=self._forcing_outer)
+            out = np.empty(self.num_members * self._num_weights)
+        rates = (self._theta_rows * e_v[:, None, :]).reshape(self.num_members, -1)
+        np.multiply(rates[:, :, None], r[:, None, :], out=self._forcing_outer)
         np.take(self._forcing_outer.ravel(), self._forcing_index, out=out)
         return out
 
@@ -438,52 +417,50 @@ class AdaptiveNNController(ControllerBase):
             terms = self._signal_terms_cache.Eval(context)
         else:
             terms = self._compute_signal_terms(context, signals)
-        return self._torque(context, *terms)
+        return self._torque(context, *terms, self._row_weights(context))
 
     def _step(self, context, signals: np.ndarray) -> tuple:
         """(signals, τ, e_v, r, Ŵ_row) of the law at ``signals`` and the
         weights at the context's time."""
         e_q, e_v, r = self._compute_signal_terms(context, signals)
         w = self._row_weights(context)
-        return signals, self._tracking_torque(context, self._gains, e_q, e_v, w @ r), e_v, r, w
+        return signals, self._torque(context, e_q, e_v, r, w), e_v, r, w
 
     def _present_law(self, context) -> tuple:
         return self._step(context, self._read_signals(context))
 
     def calc_sample(self, context, signals: np.ndarray) -> tuple[np.ndarray, ...]:
+        """(τ_k, F_k) at ``signals``: the torque and the update laws' forcing
+        (flattened like the weights) a continuous-weight sample holds."""
         _, tau, e_v, r, _ = self._step(context, signals)
         return tau, self._forcing(e_v, r)
 
     def _write_held(self, context, present: tuple, tau: np.ndarray, e_v_out: np.ndarray,
                     out: np.ndarray) -> None:
         # τ_k and e_v, then the update laws' forcing written in place (per
-        # period, in the row layout, then Ŵ_row(t_k) and t_k).
+        # period instead Ŵ_row(t_k), r_k and t_k).
         _, tau_k, e_v, r, w = present if self.direct_output else self._step(context, present[0])
         tau[:] = tau_k
-        e_v_out[:] = e_v
+        e_v_out[:] = e_v.reshape(-1)
         if not self._per_period:
             self._forcing(e_v, r, out=out)
             return
-        W, shape = self._num_weights, self._row_index.shape
-        forcing = out[:W].reshape(shape)
-        np.multiply(self._theta_row, e_v[:, None], out=forcing)
-        forcing *= r
-        out[W:2 * W] = w.ravel()
-        out[2 * W] = context.get_time()
-        # Ŵ(t_k + h) = e^{−a h} Ŵ(t_k) + (1 − e^{−a h})/a F_k.
-        decay, gain = self._coefficients_h
-        w_next = out[2 * W + 1:].reshape(shape)
-        np.multiply(decay, w, out=w_next)
-        w_next += gain * forcing
+        size = w.size
+        out[:size] = w.reshape(-1)
+        out[size:size + r.size] = r.reshape(-1)
+        out[-1] = context.get_time()
 
-    def _torque(self, context, e_q, e_v, r) -> np.ndarray:
-        # D̂ α̇ + Ĉ α + Ĝ = Ŵ_row r.
-        return self._tracking_torque(context, self._gains, e_q, e_v,
-                                     self._row_weights(context) @ r)
+    def _torque(self, context, e_q, e_v, r, w) -> np.ndarray:
+        """τ [Kn] of eq. (26), with D̂ α̇ + Ĉ α + Ĝ = Ŵ_row r per member."""
+        if self.num_members == 1:
+            model_terms = w[0] @ r[0]
+        else:
+            model_terms = np.matmul(w, r[:, :, None])[:, :, 0]
+        return self._tracking_torque(context, self._gains, e_q, e_v, model_terms).reshape(-1)
 
     def _calc_e_v(self, context, output) -> None:
         # Continuous time (a sampled controller's e_v is a state output port).
-        output.SetFromVector(self._signal_terms_cache.Eval(context)[1])
+        output.SetFromVector(self._signal_terms_cache.Eval(context)[1].reshape(-1))
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
         # dŴ/dt = F − Θδ Ŵ, with F held (sampled) or written into dŴ/dt first.

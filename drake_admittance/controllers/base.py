@@ -14,6 +14,14 @@ Every controller, shipped or written by a user, declares (n joints):
 
 A controller may ignore inputs it does not need; they are still connected.
 
+**Members** (``num_members`` K, for an ensemble of K robots in one
+diagram): every port above is K times as wide, member-major (joint i of
+member k at entry k n + i), except ``x`` [2Kn], the ensemble plant's state
+[q_0, …, q_{K−1}, q̇_0, …, q̇_{K−1}]. The law's signals are then K rows
+s = [q, q̇, q_r, q̇_r, q̈_r] (5n each, member k's row k, flattened), and a
+single run is K = 1 of the same code. The adaptive NN controller runs on
+this axis; the model-based controllers are single runs (K = 1).
+
 **Sampled-data mode** (``sample_period`` h > 0, Baxter's torque loop: 1 ms),
 the model of a controller running on the robot's 1 kHz computer. At every
 t_k = k h the controller samples the plant state and the reference,
@@ -27,8 +35,8 @@ then depends on its state between samples, so the control law's high gains
 no longer make the continuous dynamics stiff; the price is the discrete
 loop's own stability limit (``tracking_law.sampled_loop_factors``;
 docs/paper.md, Sampled-data controller).
-Discrete state: three groups, [s_k (5n), whatever a subclass holds with
-it], τ_k (n) and e_v at s_k (n); the ``tau`` and ``e_v`` output ports are
+Discrete state: three groups, [s_k (5Kn), whatever a subclass holds with
+it], τ_k (Kn) and e_v at s_k (Kn); the ``tau`` and ``e_v`` output ports are
 the second and third groups themselves.
 
 **Direct output** (``direct_output``, for a discrete-time plant whose time
@@ -57,36 +65,47 @@ class ControllerBase(LeafSystem):
     """Declares the controller port contract; subclasses implement
     :meth:`calc_torque` and, if they have one, their own state.
 
-    ``K`` is the per-joint gain of the sliding variable e_v.
+    ``K`` is the per-joint gain of the sliding variable e_v ([n], or
+    [num_members, n] per member); ``num_members`` the number K of members
+    (see the module docstring).
     """
 
     def __init__(self, n: int, K: np.ndarray, sample_period: float = 0.0,
-                 held_size: int = 0, direct_output: bool = False):
+                 held_size: int = 0, direct_output: bool = False, num_members: int = 1):
         super().__init__()
         self._n = n
+        self._num_members = int(num_members)
+        Kn = self._num_members * n
         self._K = np.asarray(K, dtype=float)
-        self._K2 = np.tile(np.broadcast_to(self._K, (n,)), 2)
+        # [K, K] per member row, for [e_q, q̇_r − q̇] side by side.
+        gain = np.broadcast_to(self._K, (self._num_members, n))
+        self._K2 = np.concatenate([gain, gain], axis=1)
         self._sample_period = float(sample_period)
         self._direct_output = bool(direct_output) and self._sample_period > 0
-        self._q_r = self.DeclareVectorInputPort("q_r", n)
-        self._v_r = self.DeclareVectorInputPort("v_r", n)
-        self._a_r = self.DeclareVectorInputPort("a_r", n)
-        self._x = self.DeclareVectorInputPort("x", 2 * n)
-        self._tau_ext_hat = self.DeclareVectorInputPort("tau_ext_hat", n)
-        self._xi = self.DeclareVectorInputPort("xi", n)
+        self._q_r = self.DeclareVectorInputPort("q_r", Kn)
+        self._v_r = self.DeclareVectorInputPort("v_r", Kn)
+        self._a_r = self.DeclareVectorInputPort("a_r", Kn)
+        self._x = self.DeclareVectorInputPort("x", 2 * Kn)
+        self._tau_ext_hat = self.DeclareVectorInputPort("tau_ext_hat", Kn)
+        self._xi = self.DeclareVectorInputPort("xi", Kn)
         if self._sample_period > 0:
-            # Three groups: [s_k (5n), what a subclass holds too (held_size),
-            # and with direct output t_k], τ_k (n) and e_v at s_k (n), which
-            # the ``tau`` (or ``tau_held``) and ``e_v`` output ports read
-            # without a Python call.
+            # Three groups: [s_k (5Kn), what a subclass holds too
+            # (held_size), and with direct output t_k], τ_k (Kn) and e_v at
+            # s_k (Kn), which the ``tau`` (or ``tau_held``) and ``e_v``
+            # output ports read without a Python call.
             self._held_size = held_size
-            self._sample_size = 5 * n + held_size + (1 if self._direct_output else 0)
+            self._sample_size = 5 * Kn + held_size + (1 if self._direct_output else 0)
             self._sample_index = self.DeclareDiscreteState(self._sample_size)
-            self._tau_index = self.DeclareDiscreteState(n)
-            self._e_v_index = self.DeclareDiscreteState(n)
+            self._tau_index = self.DeclareDiscreteState(Kn)
+            self._e_v_index = self.DeclareDiscreteState(Kn)
             self.DeclarePeriodicDiscreteUpdateEvent(
                 self._sample_period, 0.0, self._update_sample
             )
+
+    @property
+    def num_members(self) -> int:
+        """The number K of members the ports carry (1: a single run)."""
+        return self._num_members
 
     @property
     def sample_period(self) -> float:
@@ -102,17 +121,20 @@ class ControllerBase(LeafSystem):
         return self._tickets(self._x, self._q_r, self._v_r, self._a_r)
 
     def signals(self, context) -> np.ndarray:
-        """[x (2n), q_r, q̇_r, q̈_r (n each)] the law uses: the inputs, or
-        s_k when sampled."""
+        """[q, q̇, q_r, q̇_r, q̈_r (n each)] per member (5Kn, member k's at
+        5kn) the law uses: the inputs, or s_k when sampled."""
         if self._sample_period > 0:
-            return context.get_discrete_state(self._sample_index).value()[: 5 * self._n]
+            return context.get_discrete_state(self._sample_index).value()[
+                : 5 * self._num_members * self._n]
         return self._read_signals(context)
 
     def _read_signals(self, context) -> np.ndarray:
+        K, n = self._num_members, self._n
+        x = self._x.Eval(context).reshape(2, K, n)
         return np.concatenate([
-            self._x.Eval(context), self._q_r.Eval(context),
-            self._v_r.Eval(context), self._a_r.Eval(context),
-        ])
+            x[0], x[1], self._q_r.Eval(context).reshape(K, n),
+            self._v_r.Eval(context).reshape(K, n), self._a_r.Eval(context).reshape(K, n),
+        ], axis=1).reshape(-1)
 
     def _write_sample(self, context, sample: np.ndarray, tau: np.ndarray,
                       e_v: np.ndarray) -> None:
@@ -120,7 +142,7 @@ class ControllerBase(LeafSystem):
         ``sample``, τ_k into ``tau`` and e_v at s_k into ``e_v``: s_k from
         the inputs (with direct output, the law at the present inputs
         computed them), the rest by :meth:`_write_held`."""
-        n = self._n
+        n = self._num_members * self._n
         end = 5 * n + self._held_size
         if self._direct_output:
             present = self._present_cache.Eval(context)
@@ -138,7 +160,7 @@ class ControllerBase(LeafSystem):
         into ``out``, from :meth:`calc_sample` at the signals ``present[0]``
         (with direct output ``present`` is :meth:`_present_law`'s result, τ_k
         its second entry; a subclass may write them in place instead)."""
-        e_v[:] = self._error_terms(present[0])[1]
+        e_v[:] = self._error_terms(present[0])[1].reshape(-1)
         if self._direct_output and out.size == 0:
             tau[:] = present[1]
             return
@@ -161,7 +183,7 @@ class ControllerBase(LeafSystem):
 
     def held(self, context) -> np.ndarray:
         """The subclass's held entries of the sample (after s_k)."""
-        start = 5 * self._n
+        start = 5 * self._num_members * self._n
         return context.get_discrete_state(self._sample_index).value()[
             start:start + self._held_size]
 
@@ -179,7 +201,8 @@ class ControllerBase(LeafSystem):
         event at t = 0 does (the diagram calls it after setting the plant
         state, so derivatives evaluated before the first step agree)."""
         if self._sample_period > 0:
-            sample, tau, e_v = np.empty(self._sample_size), np.empty(self._n), np.empty(self._n)
+            Kn = self._num_members * self._n
+            sample, tau, e_v = np.empty(self._sample_size), np.empty(Kn), np.empty(Kn)
             self._write_sample(context, sample, tau, e_v)
             context.SetDiscreteState(self._sample_index, sample)
             context.SetDiscreteState(self._tau_index, tau)
@@ -189,6 +212,7 @@ class ControllerBase(LeafSystem):
         """Declares ``tau`` with the given prerequisites (in sampled-data
         mode: the sample only) and ``e_v``, which depends on the law's signals
         only."""
+        Kn = self._num_members * self._n
         if self._direct_output:
             tau_prerequisites = set(tau_prerequisites) | {
                 self.discrete_state_ticket(self._sample_index),
@@ -204,25 +228,29 @@ class ControllerBase(LeafSystem):
                 prerequisites_of_calc=set(tau_prerequisites),
             )
             self.DeclareVectorOutputPort(
-                "tau", self._n, self._calc_tau, prerequisites_of_calc=tau_prerequisites)
+                "tau", Kn, self._calc_tau, prerequisites_of_calc=tau_prerequisites)
             self.DeclareStateOutputPort("tau_held", self._tau_index)
         elif self._sample_period > 0:
             self.DeclareStateOutputPort("tau", self._tau_index)
         else:
             self.DeclareVectorOutputPort(
-                "tau", self._n, self._calc_tau, prerequisites_of_calc=set(tau_prerequisites))
+                "tau", Kn, self._calc_tau, prerequisites_of_calc=set(tau_prerequisites))
         if self._sample_period > 0:
             self.DeclareStateOutputPort("e_v", self._e_v_index)
         else:
             self.DeclareVectorOutputPort(
-                "e_v", self._n, self._calc_e_v, prerequisites_of_calc=self.signal_tickets())
+                "e_v", Kn, self._calc_e_v, prerequisites_of_calc=self.signal_tickets())
 
     def _tracking_torque(self, context, gains: TrackingGains, e_q: np.ndarray,
                          e_v: np.ndarray, model_terms: np.ndarray) -> np.ndarray:
         """Eq. (26) with this context's ξ and τ̂_ext (see
-        :func:`tracking_law.tracking_torque`)."""
-        tau_ext_hat = self._tau_ext_hat.Eval(context) if gains.tau_ext_feedforward else None
-        return tracking_torque(gains, e_q, e_v, model_terms, self._xi.Eval(context), tau_ext_hat)
+        :func:`tracking_law.tracking_torque`), in the shape of e_q ([n], or
+        [K, n] per member)."""
+        shape = np.shape(e_q)
+        tau_ext_hat = (self._tau_ext_hat.Eval(context).reshape(shape)
+                       if gains.tau_ext_feedforward else None)
+        return tracking_torque(gains, e_q, e_v, model_terms,
+                               self._xi.Eval(context).reshape(shape), tau_ext_hat)
 
     def _tickets(self, *ports) -> set:
         return {self.input_port_ticket(p.get_index()) for p in ports}
@@ -232,32 +260,35 @@ class ControllerBase(LeafSystem):
         return self._n
 
     def errors(self, context, signals: np.ndarray | None = None) -> dict[str, np.ndarray]:
-        """e_q, e_v, α and α̇ of eq. (25) from :meth:`signals` (or the given
-        [x, q_r, q̇_r, q̈_r])."""
+        """q, q̇, e_q, e_v, α and α̇ of eq. (25) from :meth:`signals` (or the
+        given [q, q̇, q_r, q̇_r, q̈_r] per member), each Kn wide, member-major."""
         n = self._n
         if signals is None:
             signals = self.signals(context)
         e_q, e_v, rates = self._error_terms(signals)
+        rows = np.reshape(signals, (self._num_members, 5 * n))
         return {
-            "q": signals[:n],
-            "v": signals[n:2 * n],
-            "e_q": e_q,
-            "alpha": rates[:n],
-            "e_v": e_v,
-            "alpha_dot": rates[n:],
+            "q": rows[:, :n].reshape(-1),
+            "v": rows[:, n:2 * n].reshape(-1),
+            "e_q": e_q.reshape(-1),
+            "alpha": rates[:, :n].reshape(-1),
+            "e_v": e_v.reshape(-1),
+            "alpha_dot": rates[:, n:].reshape(-1),
         }
 
     def _error_terms(self, signals: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(e_q, e_v, [α, α̇]) of eq. (25) from [x, q_r, q̇_r, q̈_r]:
+        """(e_q, e_v [K, n], [α, α̇] [K, 2n]) of eq. (25) from the rows
+        [q, q̇, q_r, q̇_r, q̈_r] of the members:
         [e_q, q̇_r − q̇] = [q_r, q̇_r] − [q, q̇] and
         [α, α̇] = [q̇_r, q̈_r] + K [e_q, q̇_r − q̇], each in one array operation."""
         n = self._n
-        differences = signals[2 * n:4 * n] - signals[:2 * n]
-        rates = signals[3 * n:5 * n] + self._K2 * differences
-        return differences[:n], rates[:n] - signals[n:2 * n], rates
+        signals = np.reshape(signals, (self._num_members, 5 * n))
+        differences = signals[:, 2 * n:4 * n] - signals[:, :2 * n]
+        rates = signals[:, 3 * n:5 * n] + self._K2 * differences
+        return differences[:, :n], rates[:, :n] - signals[:, n:2 * n], rates
 
     def _calc_e_v(self, context, output) -> None:
-        output.SetFromVector(self._error_terms(self.signals(context))[1])
+        output.SetFromVector(self._error_terms(self.signals(context))[1].reshape(-1))
 
     @property
     def direct_output(self) -> bool:
@@ -285,6 +316,6 @@ class ControllerBase(LeafSystem):
 
     def calc_torque(self, context, signals: np.ndarray | None = None
                    ) -> np.ndarray:  # pragma: no cover - abstract
-        """The control law τ [n, N·m] at this context, from :meth:`signals`
-        or the given [x, q_r, q̇_r, q̈_r]."""
+        """The control law τ [Kn, N·m] at this context, from :meth:`signals`
+        or the given [q, q̇, q_r, q̇_r, q̈_r] per member."""
         raise NotImplementedError

@@ -144,30 +144,58 @@ class SharedRbfFeatures:
     [S⁽¹⁾(z[:d_1]), S⁽²⁾(z[:d_2]), …], shape [networks, m] when all have m
     nodes (one row per network).
 
+    **Members.** ``features`` may instead be a list of K such lists, one per
+    member of an ensemble (the same networks and node count, each member
+    with its own boxes and widths). The input is then z [K, d] (row k for
+    member k) and the result [K, networks, m]: member k's ln S is its own
+    Q_k [u_k∘u_k, u_k, 1]. One member's list is K = 1 of the same code, and
+    an input z [d] gives [networks, m].
+
     The instance holds a scratch buffer for [u∘u, u, 1], so it must not be
     called from concurrent threads.
     """
 
-    def __init__(self, features: list[RbfFeatures]):
-        widest = max(features, key=lambda f: f.num_inputs)
-        d = widest.num_inputs
-        for f in features:
-            k = f.num_inputs
-            if not (np.array_equal(f.lower, widest.lower[:k])
-                    and np.array_equal(f.upper, widest.upper[:k])):
-                raise ValueError("rbf: shared features need boxes with common leading ranges")
-        if len({f.num_nodes for f in features}) != 1:
-            raise ValueError("rbf: shared features need the same number of nodes")
-        self._midpoint = widest._midpoint
-        self._Q = np.vstack([f.log_coefficients(d) for f in features])
-        self._shape = (len(features), features[0].num_nodes)
-        self._y = np.empty(2 * d + 1)
-        self._y[-1] = 1.0
+    def __init__(self, features: list[RbfFeatures] | list[list[RbfFeatures]]):
+        members = features if isinstance(features[0], (list, tuple)) else [features]
+        if len({len(f) for f in members}) != 1:
+            raise ValueError("rbf: every member needs the same networks")
+        Q, midpoints = [], []
+        for member in members:
+            widest = max(member, key=lambda f: f.num_inputs)
+            d = widest.num_inputs
+            for f in member:
+                k = f.num_inputs
+                if not (np.array_equal(f.lower, widest.lower[:k])
+                        and np.array_equal(f.upper, widest.upper[:k])):
+                    raise ValueError(
+                        "rbf: shared features need boxes with common leading ranges")
+            if len({f.num_nodes for f in member}) != 1:
+                raise ValueError("rbf: shared features need the same number of nodes")
+            midpoints.append(widest._midpoint)
+            Q.append(np.vstack([f.log_coefficients(d) for f in member]))
+        if len({q.shape for q in Q}) != 1 or len({m.size for m in midpoints}) != 1:
+            raise ValueError("rbf: every member needs the same inputs and number of nodes")
+        self._num_members = len(members)
+        self._midpoint = np.array(midpoints)  # [K, d]
+        self._Q = np.array(Q)  # [K, networks · m, 2d + 1]
+        self._shape = (len(members[0]), members[0][0].num_nodes)
+        self._y = np.empty((self._num_members, 2 * d + 1))
+        self._y[:, -1] = 1.0
         self._d = d
 
+    @property
+    def num_members(self) -> int:
+        return self._num_members
+
     def __call__(self, z: np.ndarray) -> np.ndarray:
+        """[networks, m] for z [d] (one member), [K, networks, m] for z [K, d]."""
         d, y = self._d, self._y
-        u = np.subtract(z, self._midpoint, out=y[d : 2 * d])
+        u = np.subtract(z, self._midpoint, out=y[:, d : 2 * d])
         np.minimum(np.maximum(u, -_U_BOUND, out=u), _U_BOUND, out=u)
-        np.multiply(u, u, out=y[:d])
-        return np.exp(self._Q @ y).reshape(self._shape)
+        np.multiply(u, u, out=y[:, :d])
+        if self._num_members == 1:
+            log_s = self._Q[0] @ y[0]
+        else:
+            log_s = np.matmul(self._Q, y[:, :, None])[:, :, 0]
+        shape = self._shape if np.ndim(z) == 1 else (self._num_members, *self._shape)
+        return np.exp(log_s).reshape(shape)

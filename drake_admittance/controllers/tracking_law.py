@@ -16,13 +16,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from drake_admittance.common.validation import per_joint, require_nonnegative, require_positive
+from drake_admittance.controllers.members import require_shared
 
 ROBUST_TERMS = ("sign", "boundary_layer", "none")
 
 
 @dataclass(frozen=True)
 class TrackingGains:
-    """The validated per-joint gains of eq. (26)."""
+    """The validated per-joint gains of eq. (26): arrays [n], or [K, n] for
+    K members (:func:`member_tracking_gains`), every operation elementwise."""
 
     K: np.ndarray  # sliding-variable gain [1/s]
     K_v: np.ndarray  # feedback gain [N·m·s/rad]
@@ -70,6 +72,21 @@ def tracking_gains(config, n: int) -> TrackingGains:
         robust_term=config.robust_term,
         e_q_coupling=float(getattr(config, "e_q_coupling", 1.0)),
         tau_ext_feedforward=bool(config.tau_ext_feedforward),
+    )
+
+
+def member_tracking_gains(configs: list, n: int, where: str = "controller") -> TrackingGains:
+    """The gains of K validated controller configs (see :func:`tracking_gains`)
+    stacked on a leading member axis, arrays [K, n]; ``robust_term``,
+    ``e_q_coupling`` and ``tau_ext_feedforward`` are structure, equal across
+    members (else ValueError naming the field)."""
+    require_shared(configs, ("robust_term", "e_q_coupling", "tau_ext_feedforward"), where)
+    gains = [tracking_gains(c, n) for c in configs]
+    return TrackingGains(
+        K=np.stack([g.K for g in gains]), K_v=np.stack([g.K_v for g in gains]),
+        K_s=np.stack([g.K_s for g in gains]), phi=np.stack([g.phi for g in gains]),
+        robust_term=gains[0].robust_term, e_q_coupling=gains[0].e_q_coupling,
+        tau_ext_feedforward=gains[0].tau_ext_feedforward,
     )
 
 

@@ -40,10 +40,9 @@ from pydrake.systems.primitives import (
 )
 
 from drake_admittance.common.validation import per_joint
-from drake_admittance.controllers.adaptive_nn import AdaptiveNNConfig
+from drake_admittance.controllers.adaptive_nn import AdaptiveNNConfig, AdaptiveNNController
 from drake_admittance.diagram.signals import logged_wires
 from drake_admittance.ensemble.admittance import EnsembleJointAdmittance, side_by_side
-from drake_admittance.ensemble.controller import EnsembleNNController
 from drake_admittance.ensemble.external_torque import EnsembleLinearStateTorque
 from drake_admittance.ensemble.nominal import EnsembleNominalModel, member_instances
 from drake_admittance.ensemble.observer import EnsembleMomentumObserver
@@ -209,7 +208,7 @@ def build_ensemble(members: list) -> EnsembleHandles:
     for name in ("q_d", "v_d", "a_d"):
         b.wires[name] = trajectory.GetOutputPort(name)
     h = first.control_period
-    controller = b.add("controller", EnsembleNNController(
+    controller = b.add("controller", AdaptiveNNController(
         n, [c.controller for c in members], limits, h, direct_output=True))
     b.wires["tau_cmd"] = controller.GetOutputPort("tau")
     b.wires["weights_norm"] = controller.GetOutputPort("weights_norm")
