@@ -324,7 +324,7 @@ class AdaptiveNNController(ControllerBase):
     def _propagated_weights(self, context) -> np.ndarray:
         """Ŵ_row(t) = e^{−a (t − t_k)} Ŵ_row(t_k) + (1 − e^{−a (t − t_k)})/a F_k
         with F_k = (Θ e_v) ⊗ r_k of the held e_v and r_k."""
-        K, n, width = self.num_members, self._n, self._width
+        K, n, width = self._num_members, self._n, self._width
         size = K * self._num_weights
         held = self.held(context)
         w = held[:size].reshape(K, n, width)
@@ -383,9 +383,9 @@ class AdaptiveNNController(ControllerBase):
         [ŵ_D[i], ŵ_C[i], ŵ_G[i]] flattened (ŵ_D[i, j, k] multiplies α̇_j S_k)."""
         if signals is None:
             signals = self.signals(context)
-        K, n, m = self.num_members, self._n, self._m
+        K, n, m = self._num_members, self._n, self._m
         e_q, e_v, rates = self._error_terms(signals)
-        S = self._features(np.reshape(signals, (K, 5 * n))[:, : 2 * n])  # [K, 2, m]
+        S = self._features(signals.reshape(K, 5 * n)[:, : 2 * n])  # [K, 2, m]
         r = np.empty((K, self._width))
         # [α̇, α] ⊗ [S(q), S_C(q, q̇)], row by row.
         np.multiply(rates.reshape(K, 2, n)[:, ::-1, :, None], S[:, :, None, :],
@@ -406,8 +406,8 @@ class AdaptiveNNController(ControllerBase):
         Θ_G e_v] with r in a scratch buffer, then a gather of the blocks (so,
         like the RBF features, not for concurrent threads)."""
         if out is None:
-            out = np.empty(self.num_members * self._num_weights)
-        rates = (self._theta_rows * e_v[:, None, :]).reshape(self.num_members, -1)
+            out = np.empty(self._num_members * self._num_weights)
+        rates = (self._theta_rows * e_v[:, None, :]).reshape(self._num_members, -1)
         np.multiply(rates[:, :, None], r[:, None, :], out=self._forcing_outer)
         np.take(self._forcing_outer.ravel(), self._forcing_index, out=out)
         return out
@@ -452,7 +452,7 @@ class AdaptiveNNController(ControllerBase):
 
     def _torque(self, context, e_q, e_v, r, w) -> np.ndarray:
         """τ [Kn] of eq. (26), with D̂ α̇ + Ĉ α + Ĝ = Ŵ_row r per member."""
-        if self.num_members == 1:
+        if self._num_members == 1:
             model_terms = w[0] @ r[0]
         else:
             model_terms = np.matmul(w, r[:, :, None])[:, :, 0]

@@ -246,7 +246,7 @@ class ControllerBase(LeafSystem):
         """Eq. (26) with this context's ξ and τ̂_ext (see
         :func:`tracking_law.tracking_torque`), in the shape of e_q ([n], or
         [K, n] per member)."""
-        shape = np.shape(e_q)
+        shape = e_q.shape
         tau_ext_hat = (self._tau_ext_hat.Eval(context).reshape(shape)
                        if gains.tau_ext_feedforward else None)
         return tracking_torque(gains, e_q, e_v, model_terms,
@@ -282,7 +282,7 @@ class ControllerBase(LeafSystem):
         [e_q, q̇_r − q̇] = [q_r, q̇_r] − [q, q̇] and
         [α, α̇] = [q̇_r, q̈_r] + K [e_q, q̇_r − q̇], each in one array operation."""
         n = self._n
-        signals = np.reshape(signals, (self._num_members, 5 * n))
+        signals = signals.reshape(self._num_members, 5 * n)
         differences = signals[:, 2 * n:4 * n] - signals[:, :2 * n]
         rates = signals[:, 3 * n:5 * n] + self._K2 * differences
         return differences[:, :n], rates[:, :n] - signals[:, n:2 * n], rates

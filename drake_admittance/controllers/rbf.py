@@ -129,7 +129,7 @@ class RbfFeatures:
     def __call__(self, z: np.ndarray) -> np.ndarray:
         if self._evaluator is None:
             self._evaluator = SharedRbfFeatures([self])
-        return self._evaluator(z)[0]
+        return self._evaluator(np.asarray(z, dtype=float))[0]
 
 
 class SharedRbfFeatures:
@@ -179,9 +179,12 @@ class SharedRbfFeatures:
         self._midpoint = np.array(midpoints)  # [K, d]
         self._Q = np.array(Q)  # [K, networks · m, 2d + 1]
         self._shape = (len(members[0]), members[0][0].num_nodes)
+        self._member_shape = (self._num_members, *self._shape)
         self._y = np.empty((self._num_members, 2 * d + 1))
         self._y[:, -1] = 1.0
         self._d = d
+        # One member's Q and [u∘u, u, 1]: one matrix-vector product.
+        self._Q_single, self._y_single = self._Q[0], self._y[0]
 
     @property
     def num_members(self) -> int:
@@ -194,8 +197,7 @@ class SharedRbfFeatures:
         np.minimum(np.maximum(u, -_U_BOUND, out=u), _U_BOUND, out=u)
         np.multiply(u, u, out=y[:, :d])
         if self._num_members == 1:
-            log_s = self._Q[0] @ y[0]
+            log_s = self._Q_single @ self._y_single
         else:
             log_s = np.matmul(self._Q, y[:, :, None])[:, :, 0]
-        shape = self._shape if np.ndim(z) == 1 else (self._num_members, *self._shape)
-        return np.exp(log_s).reshape(shape)
+        return np.exp(log_s).reshape(self._shape if z.ndim == 1 else self._member_shape)
