@@ -267,3 +267,16 @@ def test_shared_features_of_members_are_each_members_own():
         SharedRbfFeatures([members[0], [RbfFeatures(np.zeros(N), np.ones(N), NODES + 1, 1.0),
                                         RbfFeatures(np.zeros(2 * N), np.ones(2 * N),
                                                     NODES + 1, 1.0)]])
+
+
+def test_one_pair_of_limits_serves_every_member():
+    configs = member_configs("continuous")
+    lower, upper = LIMITS[0]
+    for limits in ((lower, upper), [lower.tolist(), upper.tolist()], [LIMITS[0]] * MEMBERS):
+        controller = AdaptiveNNController(N, configs, limits)
+        for k in (0, 2):  # member 1 has its own position range
+            f_q = controller.member_features[k][0]
+            np.testing.assert_array_equal(f_q.lower, lower)
+            np.testing.assert_array_equal(f_q.upper, upper)
+    with pytest.raises(ValueError, match="2 position limits for 3 members"):
+        AdaptiveNNController(N, configs, LIMITS[:2])

@@ -28,9 +28,8 @@ SHARED_FIELDS = ("robust_term", "e_q_coupling", "tau_ext_feedforward", "weight_u
 
 def member_limits(position_limits, num_members: int) -> list:
     """The members' (lower, upper) joint limits: a list of K pairs as given,
-    or one pair for every member."""
-    if (isinstance(position_limits, list) and position_limits
-            and isinstance(position_limits[0], (tuple, list))):
+    or one pair (its lower limits a vector) for every member."""
+    if isinstance(position_limits, list) and np.ndim(position_limits[0][0]) == 1:
         if len(position_limits) != num_members:
             raise ValueError(f"controller: {len(position_limits)} position limits for "
                              f"{num_members} members")
