@@ -163,10 +163,11 @@ def test_continuous_plant_ensemble_of_two_equals_the_runs_alone():
         assert np.abs(logs[k]["contact_force"]).max() > 5.0
 
 
-@pytest.mark.skip(reason="needs the batched controller")
-def test_default_continuous_mode_ensemble_equals_the_runs_alone():
-    """The default mode: continuous plant and continuous weights."""
-    members = _wall_members("", K=2)
+@pytest.mark.parametrize("override", ["", "{control_period: 0.0}"])
+def test_default_continuous_mode_ensemble_equals_the_runs_alone(override):
+    """The default mode: continuous plant and continuous weights (with the
+    sampled loop, or all in continuous time)."""
+    members = _wall_members(override, K=2)
     logs = _ensemble(members, 1.0)
     for k, member in enumerate(members):
         _close(logs[k], _alone(member, 1.0), CONTINUOUS_RTOL)

@@ -7,10 +7,10 @@ get one system on the member axis built from the members' configs
 ``b.members`` (K n-wide ports, member-major: entry k n + i is joint i of
 member k). The shipped C++ blocks (trajectory, saturation, gravity
 compensation, joint admittance) take the members' numbers side by side.
-The Python systems (observer, external torque, compensator) are the
-single-run classes given the members' configs (and the observer the
-K-member nominal model); the NN controller of K > 1 members is
-:class:`EnsembleNNController`, which this module alone constructs.
+The Python systems (NN controller, observer, external torque,
+compensator) are the single-run classes given the members' configs (the
+observer also the K-member nominal model): each law has one
+implementation, and one member is K = 1 of it.
 """
 
 from __future__ import annotations
@@ -31,7 +31,6 @@ from drake_admittance.controllers.computed_torque import (
 )
 from drake_admittance.controllers.pd_gravity import PdGravityConfig, PdGravityController
 from drake_admittance.ensemble.admittance import EnsembleJointAdmittance, side_by_side
-from drake_admittance.ensemble.controller import EnsembleNNController
 from drake_admittance.plant.nominal_model import NominalModel
 from drake_admittance.systems.admittance import JointAdmittance
 from drake_admittance.systems.external_torque import ExternalTorqueSource
@@ -97,11 +96,8 @@ def controller_system(b) -> LeafSystem:
     config, period = b.config, b.config.control_period
     if b.num_members == 1:
         return make_controller(b.n, config.controller, b.nominal, b.limits, period, b.direct)
-    if not period > 0:
-        raise ValueError("control_period: an ensemble's controller is the sampled one "
-                         "(control_period > 0)")
-    return EnsembleNNController(b.n, [c.controller for c in b.members], b.limits, period,
-                                direct_output=b.direct)
+    return AdaptiveNNController(b.n, [c.controller for c in b.members], b.limits,
+                                sample_period=period, direct_output=b.direct)
 
 
 def observer_system(b) -> LeafSystem:
@@ -131,7 +127,7 @@ def holds_its_output(controller: System) -> bool:
     """Whether a controller samples and holds its own ``tau`` (see
     ``controllers.base``); a custom one that does not gets a zero-order
     hold in the sampled-data variant."""
-    return isinstance(controller, ControllerBase | EnsembleNNController)
+    return isinstance(controller, ControllerBase)
 
 
 def make_controller(n, config, nominal: NominalModel, limits, period: float,

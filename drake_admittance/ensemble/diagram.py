@@ -26,8 +26,7 @@ Refused for K > 1 (such a run runs alone), by the field that asks for it:
   sensor) and ``plant.joint_friction`` (``diagram.realism``);
 - the task-space admittance (``TaskSpaceAdmittanceConfig``);
 - controllers other than the adaptive NN one (``AdaptiveImpedanceConfig``,
-  ``PdGravityConfig``, ``ComputedTorqueConfig``), and a continuous-time one
-  (``control_period`` 0);
+  ``PdGravityConfig``, ``ComputedTorqueConfig``);
 - the ground-truth and zero observers, and ``observer_torque: commanded``;
 - what the member-axis systems refuse (see ``diagram.member_systems``).
 """
