@@ -12,8 +12,11 @@ The short public API::
     results = load_results("results/baxter_admittance")
     table = load_sweep("results/saturation_compensation_map")  # a sweep's results.csv
 
+    ensemble = build_ensemble(members)           # K scenarios of one structure, one diagram
+    log, _ = simulate_ensemble(ensemble, members[0])   # log.logs[k]: member k's signals
+
 The layers, each a subpackage: ``common`` → ``plant`` → ``systems``,
-``task_space`` → ``controllers`` → ``diagram`` → ``config`` → ``results``
+``task_space`` → ``controllers`` → ``diagram`` → ``ensemble`` → ``config`` → ``results``
 → ``figures`` → ``runs`` → ``studies`` → ``cli``.
 """
 
@@ -25,8 +28,10 @@ from drake_admittance.controllers.computed_torque import ComputedTorqueConfig
 from drake_admittance.controllers.pd_gravity import PdGravityConfig
 from drake_admittance.diagram.build import DiagramConfig, DiagramHandles, build_diagram
 from drake_admittance.diagram.simulate import SimulationLog, simulate
+from drake_admittance.ensemble.diagram import EnsembleHandles, build_ensemble
 from drake_admittance.plant.robot_plant import ContactConfig, ObstacleConfig, PlantConfig
 from drake_admittance.results.directory import Results, load_results
+from drake_admittance.runs.ensemble_run import simulate_ensemble
 from drake_admittance.runs.run import run_scenario
 from drake_admittance.studies.table import load_sweep
 from drake_admittance.systems.admittance import AdmittanceConfig
@@ -53,6 +58,7 @@ __all__ = [
     "ContactConfig",
     "DiagramConfig",
     "DiagramHandles",
+    "EnsembleHandles",
     "ExternalTorqueConfig",
     "LinearStateTorque",
     "MomentumObserverConfig",
@@ -69,9 +75,11 @@ __all__ = [
     "TaskSpaceAdmittanceConfig",
     "TrajectoryConfig",
     "build_diagram",
+    "build_ensemble",
     "load_results",
     "load_scenario",
     "load_sweep",
     "run_scenario",
     "simulate",
+    "simulate_ensemble",
 ]

@@ -200,3 +200,6 @@ def test_the_readme_script_example_runs(tmp_path, monkeypatch):
     for key in ("t", "q", "v", "q_d", "q_r", "tau_cmd"):
         assert key in namespace["log"]
     assert namespace["r"].ok
+    ensemble = namespace["run"]
+    assert not ensemble.error and not any(namespace["failed"]) and len(ensemble.logs) == 3
+    assert all(log.signals["q"].shape == (len(log.signals["t"]), 7) for log in ensemble.logs)

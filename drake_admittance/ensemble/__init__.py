@@ -1,2 +1,3 @@
-"""Ensembles: K members of one study-mode scenario in one diagram, every
-sampled Python system working on a leading member axis (see diagram.py)."""
+"""Ensembles: K members of one scenario structure in one diagram
+(:func:`diagram.build_ensemble`), K robots as model instances of one plant
+(:mod:`plant`), the single-run systems on a leading member axis."""

@@ -53,11 +53,13 @@ from drake_admittance.runs.run import (
 
 
 @dataclass
-class _EnsembleLog:
-    """How the ensemble simulation ended and each member's log."""
+class EnsembleLog:
+    """How an ensemble simulation ended: each member's log (its signals as
+    a single run's SimulationLog has them), the error ("" when it reached
+    the final time) and the wall time of the whole ensemble [s]."""
 
     logs: list[SimulationLog]
-    error: str  # "" when it reached the final time
+    error: str
     wall_time: float
 
 
@@ -84,16 +86,18 @@ def _member_logs(handles, context, k: int, n: int, failed: bool) -> tuple[dict, 
     return signals, bool(first_non_finite(signals))
 
 
-def simulate_ensemble(handles, scenario: Scenario, wall_time_limit: float | None
-                      ) -> tuple[_EnsembleLog, list[bool]]:
-    """Simulates the ensemble to ``scenario.final_time`` (the members share
-    it and the simulator settings) and returns each member's log, with
-    whether the member's logs went non-finite."""
+def simulate_ensemble(handles, scenario: Scenario, wall_time_limit: float | None = None
+                      ) -> tuple[EnsembleLog, list[bool]]:
+    """Simulates the ensemble of :func:`~drake_admittance.ensemble.diagram.
+    build_ensemble` to ``scenario.final_time`` with ``scenario.simulator``
+    (member 0's: the members share them) and returns each member's log,
+    and per member whether its state or logs went non-finite. Never raises
+    for a failed simulation: the log's ``error`` says why it stopped."""
     K = handles.num_members
     start_bad = [not np.all(np.isfinite(handles.member_state(handles.x0, k)))
                  for k in range(K)]
     if any(start_bad):  # Drake refuses a non-finite plant state outright
-        return _EnsembleLog([], "non-finite initial state", 0.0), start_bad
+        return EnsembleLog([], "non-finite initial state", 0.0), start_bad
     simulator = Simulator(handles.diagram)
     ApplySimulatorConfig(scenario.simulator or default_simulator_config(), simulator)
     start = time.perf_counter()
@@ -119,7 +123,7 @@ def simulate_ensemble(handles, scenario: Scenario, wall_time_limit: float | None
             num_derivative_evaluations=integrator.get_num_derivative_evaluations(),
             final_time=context.get_time(), wall_time=wall_time / K))
         bad.append(non_finite or not _member_state_is_finite(handles, context, k))
-    return _EnsembleLog(logs, error, wall_time), bad
+    return EnsembleLog(logs, error, wall_time), bad
 
 
 def _member_state_is_finite(handles, context, k: int) -> bool:
