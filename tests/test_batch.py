@@ -4,6 +4,7 @@ member that fails rerun alone, and the same table as ``batch: 1``."""
 
 import csv
 import json
+import re
 import textwrap
 
 import numpy as np
@@ -74,11 +75,27 @@ def test_a_member_that_fails_reruns_alone_and_costs_the_others_nothing():
     assert "r1" in result["members"] and "NaN" in result["members"]["r1"]["error"]
 
 
-def test_a_member_with_a_nan_initial_state_fails_alone(monkeypatch):
-    # The scenario loader refuses a NaN v0; the ensemble's x0 gets one for
-    # member 2 after it is built. Member 2's logs are non-finite, so it is
-    # the suspect: it reruns alone (from its valid scenario: ok), the others
-    # are the ensemble's without it.
+def test_a_member_with_a_nan_initial_state_fails_alone():
+    # The scenario loader refuses a NaN v0; a member's text may still hold
+    # one (the YAML of a task): it runs alone and fails there, naming v0,
+    # and the others are an ensemble of three.
+    members = _members(["", ", observer: {K_p: [2.0]}", ", observer: {K_p: [4.0]}",
+                        ", admittance: {K_d: [10.0]}"])
+    key, text = members[2]
+    members[2] = (key, re.sub(r"v0: \[[^\]]*\]", "v0: [.nan, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]",
+                              text))
+    assert ".nan" in members[2][1]
+    result = run_batch_task(members, NAME)
+    assert _statuses(result) == {"r0": ("ok", False, 3), "r1": ("ok", False, 3),
+                                 "r2": ("failed", True, None), "r3": ("ok", False, 3)}
+    assert "v0[0]" in result["members"]["r2"]["error"]
+
+
+def test_a_member_whose_state_is_nan_in_the_ensemble_reruns_alone(monkeypatch):
+    # A scenario that validates, and a NaN in member 2's part of the
+    # ensemble's x0 after it is built: Drake refuses the state, member 2 is
+    # the suspect and reruns alone (from its valid scenario: ok), the
+    # others are the ensemble's without it.
     build = ensemble_diagram.build_ensemble
 
     def poisoned(members):

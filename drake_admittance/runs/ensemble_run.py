@@ -5,6 +5,9 @@ writes for the member simulated alone.
 
 A member that does not complete in the ensemble is not written: its entry
 is None, and the caller runs it alone (``studies.tasks.run_batch_task``).
+A member whose scenario does not validate (a NaN initial state, say) runs
+alone at once, where it fails with its error; the others form the
+ensemble.
 When the ensemble simulation stops early (a solver failure, a non-finite
 state, its wall-clock limit), the members whose logs went non-finite are
 the suspects: they run alone, and the others again as an ensemble without
@@ -149,10 +152,12 @@ def run_ensemble(scenarios: list[Scenario], out_dirs: list[str | Path], *, name:
         return [None] * K
     for out_dir in out_dirs:
         check_target(out_dir, False)
+    invalid = [k for k, s in enumerate(scenarios) if not _valid(s, name)]
+    if invalid:  # they run alone, and fail there with their error
+        return _rerun_without_suspects(scenarios, out_dirs, [k in invalid for k in range(K)],
+                                       name=name, figures=figures,
+                                       wall_time_limit=wall_time_limit, warn=warn)
     start = time.perf_counter()
-    for scenario in scenarios:
-        scenario.validate()
-        dump_scenario(scenario, name)
     handles = build_ensemble([s.diagram_config() for s in scenarios])
     views = [_member_view(s, handles.member_state(handles.x0, k))
              for k, s in enumerate(scenarios)]
@@ -181,6 +186,16 @@ def run_ensemble(scenarios: list[Scenario], out_dirs: list[str | Path], *, name:
         return _rerun_without_suspects(scenarios, out_dirs, bad, name=name, figures=figures,
                                        wall_time_limit=wall_time_limit, warn=warn)
     return outcomes
+
+
+def _valid(scenario: Scenario, name: str) -> bool:
+    """Whether the scenario validates and round-trips as a single run's must."""
+    try:
+        scenario.validate()
+        dump_scenario(scenario, name)
+    except ValueError:
+        return False
+    return True
 
 
 def _rerun_without_suspects(scenarios, out_dirs, bad, **options) -> list[RunOutcome | None]:
