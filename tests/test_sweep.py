@@ -206,12 +206,18 @@ def test_a_killed_worker_leaves_its_row(tmp_path):
     with Executor(1) as ex:
         pids = list(ex.client.run(os.getpid).values())
 
+        killed = []
+
         def kill_when_running():
+            # The task is on the worker (results come back through Dask, so
+            # the sweep directory shows nothing until the run is done).
             deadline = time.monotonic() + 120
             while time.monotonic() < deadline:
-                if list((out / "runs").glob(".r0000.*.tmp")):  # the run is simulating
+                if any(ex.client.processing().values()):
+                    time.sleep(0.3)  # into the 6 s simulation (about 2 s of CPU)
                     for pid in pids:
                         os.kill(pid, signal.SIGKILL)
+                    killed.append(True)
                     return
                 time.sleep(0.05)
 
@@ -220,6 +226,7 @@ def test_a_killed_worker_leaves_its_row(tmp_path):
         outcome = run_sweep(parse_spec(text), out, executor=ex, progress=False,
                             figures=False)
         killer.join()
+    assert killed, "the worker was never seen running the task"
     (row,) = load_sweep(out).rows
     assert row["status"] in ("ok", "crashed")
     assert row["status"] == outcome.results["r0000"]["status"]
