@@ -21,6 +21,8 @@ from pydrake.systems.primitives import ConstantVectorSource, VectorLogSink, Zero
 from drake_admittance.diagram import member_systems as slots
 from drake_admittance.diagram.realism import (
     add_actuation_delay,
+    add_joint_friction,
+    add_position_sensors,
     add_torque_sensor,
 )
 from drake_admittance.diagram.signals import logged_wires
@@ -312,3 +314,21 @@ def _add_loggers(b: _Builder) -> dict[str, VectorLogSink]:
     for name in wires:
         b.builder.Connect(b.wires[name], logs.GetInputPort(name))
     return loggers
+
+
+def add_subsystems(b: _Builder, x0: np.ndarray) -> dict[str, VectorLogSink]:
+    """Every step after the plant, in order (one run or K members): the
+    trajectory, external torque, sensors, controller, actuation, observer,
+    admittance, compensator, contact force, joint friction and loggers.
+    Returns the loggers (see :func:`_add_loggers`)."""
+    _add_trajectory(b)
+    _add_external_torque(b)
+    add_position_sensors(b)
+    controller = _add_controller(b)
+    _add_actuation(b)
+    estimate_is_held = _add_observer(b)
+    _add_admittance(b, controller, estimate_is_held)
+    _add_compensator(b, controller)
+    _add_contact_force(b)
+    add_joint_friction(b, x0)
+    return _add_loggers(b)

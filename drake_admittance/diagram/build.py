@@ -64,21 +64,11 @@ from drake_admittance.controllers.pd_gravity import PdGravityConfig
 from drake_admittance.diagram.assembly import (
     GroundTruthObserver,
     ZeroObserver,
-    _add_actuation,
-    _add_admittance,
-    _add_compensator,
-    _add_contact_force,
-    _add_controller,
-    _add_external_torque,
-    _add_loggers,
-    _add_observer,
-    _add_trajectory,
     _Builder,
+    add_subsystems,
 )
 from drake_admittance.diagram.config_checks import check_build_arguments, validate_diagram_config
 from drake_admittance.diagram.realism import (
-    add_joint_friction,
-    add_position_sensors,
     initialize_sensors,
 )
 from drake_admittance.plant.nominal_model import NominalModel
@@ -232,17 +222,7 @@ def build_diagram(config: DiagramConfig, custom: dict[str, LeafSystem] | None = 
     config.validate()
     b = _start(config, custom)
     x0 = _initial_state(config, b)
-    _add_trajectory(b)
-    _add_external_torque(b)
-    add_position_sensors(b)
-    controller = _add_controller(b)
-    _add_actuation(b)
-    estimate_is_held = _add_observer(b)
-    _add_admittance(b, controller, estimate_is_held)
-    _add_compensator(b, controller)
-    _add_contact_force(b)
-    add_joint_friction(b, x0)
-    loggers = _add_loggers(b)
+    loggers = add_subsystems(b, x0)
     diagram = b.builder.Build()
     diagram.set_name("admittance_control")
     _check_clearance(b, diagram, x0)

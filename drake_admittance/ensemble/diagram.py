@@ -42,22 +42,12 @@ from pydrake.systems.primitives import VectorLogSink
 
 from drake_admittance.controllers.adaptive_nn import AdaptiveNNConfig
 from drake_admittance.diagram.assembly import (
-    _add_actuation,
-    _add_admittance,
-    _add_compensator,
-    _add_contact_force,
-    _add_controller,
-    _add_external_torque,
-    _add_loggers,
-    _add_observer,
-    _add_trajectory,
     _Builder,
+    add_subsystems,
 )
 from drake_admittance.diagram.build import SLOTS, initial_state
 from drake_admittance.diagram.config_checks import check_build_arguments
 from drake_admittance.diagram.realism import (
-    add_joint_friction,
-    add_position_sensors,
     initialize_sensors,
 )
 from drake_admittance.diagram.signals import split_logs
@@ -225,17 +215,7 @@ def build_ensemble(members: list, custom: dict | None = None) -> EnsembleHandles
         check_build_arguments(members[0], custom, type(members[0]), SLOTS)
     b = _start(members, dict(custom or {}))
     x0 = _initial_state(b)
-    _add_trajectory(b)
-    _add_external_torque(b)
-    add_position_sensors(b)
-    controller = _add_controller(b)
-    _add_actuation(b)
-    estimate_is_held = _add_observer(b)
-    _add_admittance(b, controller, estimate_is_held)
-    _add_compensator(b, controller)
-    _add_contact_force(b)
-    add_joint_friction(b, x0)
-    loggers = _add_loggers(b)
+    loggers = add_subsystems(b, x0)
     diagram = b.builder.Build()
     diagram.set_name("ensemble")
     _check_clearance(b, diagram, x0)
