@@ -33,7 +33,6 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
 from drake_admittance.config.scenario import Scenario
 from drake_admittance.config.scenario_file import dump_scenario
-from drake_admittance.diagram.signals import split_logs
 from drake_admittance.diagram.simulate import (
     SimulationLog,
     Stopper,
@@ -78,12 +77,10 @@ def _member_view(scenario: Scenario, x0: np.ndarray) -> SimpleNamespace:
                            x0=np.asarray(x0, dtype=float), n=spec.num_joints)
 
 
-def _member_logs(handles, context, k: int, n: int, failed: bool) -> tuple[dict, bool]:
-    wires = handles.member_logs(context, k)
-    times = wires.pop("t", None)
-    if times is None:
-        return {}, False
-    signals = {"t": np.array(times), **split_logs(wires, n)}
+def _member_logs(handles, context, k: int, failed: bool) -> tuple[dict, bool]:
+    """Member k's signals (a failed run's cut before the first non-finite
+    sample) and whether they hold a non-finite value."""
+    signals = handles.member_signals(context, k)
     if failed:
         return finite_prefix(signals)
     return signals, bool(first_non_finite(signals))
@@ -118,9 +115,8 @@ def simulate_ensemble(handles, scenario: Scenario, wall_time_limit: float | None
     wall_time = time.perf_counter() - start
     context, integrator = simulator.get_context(), simulator.get_integrator()
     logs, bad = [], []
-    n = handles.n
     for k in range(K):
-        signals, non_finite = _member_logs(handles, context, k, n, failed=bool(error))
+        signals, non_finite = _member_logs(handles, context, k, failed=bool(error))
         logs.append(SimulationLog(
             signals=signals, num_steps=integrator.get_num_steps_taken(),
             num_derivative_evaluations=integrator.get_num_derivative_evaluations(),
