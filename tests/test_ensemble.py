@@ -6,12 +6,18 @@ import copy
 
 import numpy as np
 import pytest
+from member_axis_helpers import (
+    H,
+    N,
+    close,
+    member,
+    member_state,
+    nominal_models,
+    update,
+)
 
 from drake_admittance.controllers.adaptive_nn import AdaptiveNNConfig, AdaptiveNNController
 from drake_admittance.ensemble.diagram import build_ensemble, check_members
-from drake_admittance.ensemble.plant import make_ensemble_nominal_plant
-from drake_admittance.plant.ensemble_nominal import EnsembleNominalModel
-from drake_admittance.plant.nominal_model import NominalModel
 from drake_admittance.plant.robot_plant import (
     BAXTER,
     PlantConfig,
@@ -21,41 +27,10 @@ from drake_admittance.plant.robot_plant import (
 from drake_admittance.systems.external_torque import ExternalTorqueSource, LinearStateTorque
 from drake_admittance.systems.momentum_observer import MomentumObserver, MomentumObserverConfig
 
-H = 0.001
-N = 7
-# The bound "to rounding": relative to each signal's scale.
-RTOL = 1e-12
-
-PLANTS = [PlantConfig(), PlantConfig(payload_mass=0.8),
-          PlantConfig(link_mass_scale=[1.0, 1.1, 0.9, 1.2, 1.0, 0.8, 1.3])]
-
-
-def _close(a, b, rtol=RTOL):
-    a, b = np.asarray(a), np.asarray(b)
-    scale = max(np.abs(b).max(), 1e-300)
-    assert np.abs(a - b).max() <= rtol * scale, (np.abs(a - b).max(), scale)
-
-
-def _members_of(values: np.ndarray, k: int, width: int = N) -> np.ndarray:
-    return values[k * width:(k + 1) * width]
-
-
-def _member_state(x: np.ndarray, k: int, K: int) -> np.ndarray:
-    q, v = x.reshape(2, K, N)
-    return np.concatenate([q[k], v[k]])
-
-
-def _update(system, context) -> None:
-    """One periodic discrete update of ``system`` applied to ``context``."""
-    values = system.EvalUniquePeriodicDiscreteUpdate(context)
-    context.get_mutable_discrete_state().SetFrom(values)
-
 
 @pytest.fixture(scope="module")
 def models():
-    singles = [NominalModel(make_nominal_plant(c), BAXTER) for c in PLANTS]
-    batched = EnsembleNominalModel(make_ensemble_nominal_plant(PLANTS), BAXTER, len(PLANTS))
-    return singles, batched
+    return nominal_models()
 
 
 def _states(rng, K, at_rest=None):
@@ -76,11 +51,11 @@ def test_nominal_terms_of_all_members_from_one_plant(models):
     for k, single in enumerate(singles):
         for got, expected in zip((p[k], coriolis_t[k], G[k]),
                                  single.observer_terms(q[k], v[k]), strict=True):
-            _close(got, expected)
-        _close(batched.damping[k], single.damping)
+            close(got, expected)
+        close(batched.damping[k], single.damping)
         for got, expected in zip((p_s[k], g_s[k], D_s[k]),
                                  single.sample_terms(q[k], v[k], D_previous[k], H), strict=True):
-            _close(got, expected)
+            close(got, expected)
     assert not np.array_equal(D_s[0], D_s[1])  # the members' models differ
 
 
@@ -129,25 +104,25 @@ def test_batched_nn_controller_equals_three_single_controllers(direct):
     for step in range(1, 6):
         # The events at t_k read inputs set just before them, then the
         # outputs at t_k + h (with direct output the law at new inputs).
-        _update(batched, context)
+        update(batched, context)
         for s, c in zip(singles, contexts, strict=True):
-            _update(s, c)
+            update(s, c)
         for c in contexts + [context]:
             c.SetTime(step * H)
         _fix_inputs(singles, contexts, batched, context, rng, 3)
         outputs = {name: batched.GetOutputPort(name).Eval(context)
                    for name in ("tau", "e_v", "weights_norm")}
         for k, (s, c) in enumerate(zip(singles, contexts, strict=True)):
-            _close(_members_of(outputs["tau"], k), s.GetOutputPort("tau").Eval(c))
-            _close(_members_of(outputs["e_v"], k), s.GetOutputPort("e_v").Eval(c))
-            _close(_members_of(outputs["weights_norm"], k, 3),
+            close(member(outputs["tau"], k), s.GetOutputPort("tau").Eval(c))
+            close(member(outputs["e_v"], k), s.GetOutputPort("e_v").Eval(c))
+            close(member(outputs["weights_norm"], k, 3),
                    s.GetOutputPort("weights_norm").Eval(c))
         # Between samples, the weights of the exact solution at t_k + h/3.
         for c in contexts + [context]:
             c.SetTime((step + 1.0 / 3.0) * H)
         norms = batched.GetOutputPort("weights_norm").Eval(context)
         for k, (s, c) in enumerate(zip(singles, contexts, strict=True)):
-            _close(_members_of(norms, k, 3), s.GetOutputPort("weights_norm").Eval(c))
+            close(member(norms, k, 3), s.GetOutputPort("weights_norm").Eval(c))
         for c in contexts + [context]:
             c.SetTime(step * H)
     assert np.all(np.asarray(batched.GetOutputPort("weights_norm").Eval(context)) > 0)
@@ -180,19 +155,19 @@ def test_batched_observer_equals_three_single_observers(models, mode, hold):
     x0 = fix()
     batched.set_initial_momentum(context, x0)
     for k, (s, c) in enumerate(zip(singles, contexts, strict=True)):
-        s.set_initial_momentum(c, _member_state(x0, k, 3))
+        s.set_initial_momentum(c, member_state(x0, k, 3))
     for step in range(1, 6):
         fix()
-        _update(batched, context)
+        update(batched, context)
         for s, c in zip(singles, contexts, strict=True):
-            _update(s, c)
+            update(s, c)
         for c in contexts + [context]:
             c.SetTime(step * H)
         estimate = batched.GetOutputPort("tau_ext_hat").Eval(context)
         p_hat = batched.p_hat(context)
         for k, (s, c) in enumerate(zip(singles, contexts, strict=True)):
-            _close(_members_of(estimate, k), s.GetOutputPort("tau_ext_hat").Eval(c))
-            _close(p_hat[k], s.p_hat(c))
+            close(member(estimate, k), s.GetOutputPort("tau_ext_hat").Eval(c))
+            close(p_hat[k], s.p_hat(c))
     assert np.abs(estimate).max() > 0
 
 
@@ -207,13 +182,13 @@ def test_batched_external_torque_equals_three_single_sources():
     x = rng.uniform(-1, 1, 6 * N)
     batched.get_input_port().FixValue(context, x)
     for k, (s, c) in enumerate(zip(singles, contexts, strict=True)):
-        s.get_input_port().FixValue(c, _member_state(x, k, 3))
+        s.get_input_port().FixValue(c, member_state(x, k, 3))
     for t in (0.0, 0.12, 0.2, 0.26, 0.4):
         for c in contexts + [context]:
             c.SetTime(t)
         tau = batched.get_output_port().Eval(context)
         for k, (s, c) in enumerate(zip(singles, contexts, strict=True)):
-            np.testing.assert_array_equal(_members_of(tau, k), s.get_output_port().Eval(c))
+            np.testing.assert_array_equal(member(tau, k), s.get_output_port().Eval(c))
 
 
 @pytest.mark.parametrize("chunk", [2, 8])
@@ -234,14 +209,14 @@ def test_batched_admittance_equals_three_single_admittances(chunk):
             value = rng.uniform(-1, 1, 3 * N)
             batched.GetInputPort(name).FixValue(context, value)
             for k, (s, c) in enumerate(zip(singles, contexts, strict=True)):
-                s.GetInputPort(name).FixValue(c, _members_of(value, k))
+                s.GetInputPort(name).FixValue(c, member(value, k))
         for name in ("q_r", "v_r", "a_r"):
             out = batched.GetOutputPort(name).Eval(context)
             for k, (s, c) in enumerate(zip(singles, contexts, strict=True)):
-                np.testing.assert_array_equal(_members_of(out, k), s.GetOutputPort(name).Eval(c))
-        _update(batched, context)
+                np.testing.assert_array_equal(member(out, k), s.GetOutputPort(name).Eval(c))
+        update(batched, context)
         for s, c in zip(singles, contexts, strict=True):
-            _update(s, c)
+            update(s, c)
     assert np.abs(batched.GetOutputPort("a_r").Eval(context)).max() > 0
 
 
@@ -280,8 +255,8 @@ def test_ensemble_of_four_equals_the_four_runs_alone():
     simulator.Initialize()
     simulator.AdvanceTo(0.3)
     peak_torques = []
-    for k, member in enumerate(members):
-        alone = build(copy.deepcopy(member))
+    for k, scenario in enumerate(members):
+        alone = build(copy.deepcopy(scenario))
         single = Simulator(alone.diagram)
         alone.initialize(single.get_mutable_context())
         single.Initialize()
@@ -291,7 +266,7 @@ def test_ensemble_of_four_equals_the_four_runs_alone():
         for name, logger in alone.loggers.items():
             expected = logger.FindLog(single.get_context()).data().T
             assert logs[name].shape == expected.shape
-            _close(logs[name], expected)
+            close(logs[name], expected)
         np.testing.assert_array_equal(logs["x"], alone.loggers["x"].FindLog(
             single.get_context()).data().T)
         peak_torques.append(np.abs(logs["tau_ext"]).max())

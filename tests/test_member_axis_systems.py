@@ -13,12 +13,18 @@ signal's scale (RTOL)."""
 
 import numpy as np
 import pytest
+from member_axis_helpers import (
+    H,
+    N,
+    close,
+    member,
+    member_state,
+    nominal_models,
+    update,
+)
 
-from drake_admittance.ensemble.plant import make_ensemble_nominal_plant
 from drake_admittance.friction.joint_friction import JointFrictionConfig
-from drake_admittance.plant.ensemble_nominal import EnsembleNominalModel
-from drake_admittance.plant.nominal_model import NominalModel
-from drake_admittance.plant.robot_plant import BAXTER, PlantConfig, make_nominal_plant
+from drake_admittance.plant.robot_plant import BAXTER
 from drake_admittance.systems.external_torque import (
     ConstantTorque,
     ExternalTorqueSource,
@@ -31,42 +37,12 @@ from drake_admittance.systems.saturation_compensator import (
     SaturationCompensatorConfig,
 )
 
-H = 0.001
-N = 7
 K = 3
-RTOL = 1e-12
-
-PLANTS = [PlantConfig(), PlantConfig(payload_mass=0.8),
-          PlantConfig(link_mass_scale=[1.0, 1.1, 0.9, 1.2, 1.0, 0.8, 1.3])]
-
-
-def _close(a, b, rtol=RTOL):
-    a, b = np.asarray(a), np.asarray(b)
-    assert a.shape == b.shape, (a.shape, b.shape)
-    scale = max(np.abs(b).max(), 1e-300)
-    assert np.abs(a - b).max() <= rtol * scale, (np.abs(a - b).max(), scale)
-
-
-def _member(values, k: int) -> np.ndarray:
-    return np.asarray(values)[k * N:(k + 1) * N]
-
-
-def _member_state(x: np.ndarray, k: int) -> np.ndarray:
-    q, v = x.reshape(2, K, N)
-    return np.concatenate([q[k], v[k]])
-
-
-def _update(system, context) -> None:
-    """One periodic discrete update of ``system`` applied to ``context``."""
-    values = system.EvalUniquePeriodicDiscreteUpdate(context)
-    context.get_mutable_discrete_state().SetFrom(values)
 
 
 @pytest.fixture(scope="module")
 def models():
-    singles = [NominalModel(make_nominal_plant(c), BAXTER) for c in PLANTS]
-    batched = EnsembleNominalModel(make_ensemble_nominal_plant(PLANTS), BAXTER, K)
-    return singles, batched
+    return nominal_models()
 
 
 def _plant_state(rng) -> np.ndarray:
@@ -112,8 +88,8 @@ def _fix_observer_inputs(singles, contexts, batched, context, rng) -> np.ndarray
     batched.GetInputPort("x").FixValue(context, x)
     batched.GetInputPort("tau_applied").FixValue(context, tau)
     for k, (s, c) in enumerate(zip(singles, contexts, strict=True)):
-        s.GetInputPort("x").FixValue(c, _member_state(x, k))
-        s.GetInputPort("tau_applied").FixValue(c, _member(tau, k))
+        s.GetInputPort("x").FixValue(c, member_state(x, k, K))
+        s.GetInputPort("tau_applied").FixValue(c, member(tau, k))
     return x
 
 
@@ -135,9 +111,9 @@ def test_continuous_observer_of_three_members_equals_three_observers(models, law
         estimate = batched.GetOutputPort("tau_ext_hat").Eval(context)
         derivatives = batched.EvalTimeDerivatives(context).CopyToVector()
         for k, (s, c) in enumerate(zip(singles, contexts, strict=True)):
-            _close(_member(estimate, k), s.GetOutputPort("tau_ext_hat").Eval(c))
-            _close(_member(derivatives, k), s.EvalTimeDerivatives(c).CopyToVector())
-            _close(batched.p_hat(context)[k], s.p_hat(c))
+            close(member(estimate, k), s.GetOutputPort("tau_ext_hat").Eval(c))
+            close(member(derivatives, k), s.EvalTimeDerivatives(c).CopyToVector())
+            close(batched.p_hat(context)[k], s.p_hat(c))
         assert np.abs(estimate).max() > 0.1
 
 
@@ -165,20 +141,20 @@ def test_sampled_observer_of_three_members_equals_three_observers(models, mode, 
     x0 = _fix_observer_inputs(singles, contexts, batched, context, rng)
     batched.set_initial_momentum(context, x0)
     for k, (s, c) in enumerate(zip(singles, contexts, strict=True)):
-        s.set_initial_momentum(c, _member_state(x0, k))
+        s.set_initial_momentum(c, member_state(x0, k, K))
     estimates = []
     for t in np.array([1.0, 2.0, 3.5, 4.5, 5.5, 6.5]) * H:
         for c in contexts + [context]:
             c.SetTime(t)
         _fix_observer_inputs(singles, contexts, batched, context, rng)
-        _update(batched, context)
+        update(batched, context)
         for s, c in zip(singles, contexts, strict=True):
-            _update(s, c)
+            update(s, c)
         estimate = batched.GetOutputPort("tau_ext_hat").Eval(context)
         p_hat = batched.p_hat(context)
         for k, (s, c) in enumerate(zip(singles, contexts, strict=True)):
-            _close(_member(estimate, k), s.GetOutputPort("tau_ext_hat").Eval(c))
-            _close(p_hat[k], s.p_hat(c))
+            close(member(estimate, k), s.GetOutputPort("tau_ext_hat").Eval(c))
+            close(p_hat[k], s.p_hat(c))
         estimates.append(estimate)
     assert np.abs(estimates[-1]).max() > 0.01
     assert not np.array_equal(estimates[-1], estimates[-2])
@@ -190,14 +166,14 @@ def test_an_observer_of_one_config_or_a_list_of_one_is_the_same(models):
     one = MomentumObserver(singles_model[0], config, sample_period=H)
     listed = MomentumObserver(singles_model[0], [config], sample_period=H)
     rng = np.random.default_rng(12)
-    x = _member_state(_plant_state(rng), 0)
+    x = member_state(_plant_state(rng), 0, K)
     contexts = [one.CreateDefaultContext(), listed.CreateDefaultContext()]
     for system, c in zip((one, listed), contexts, strict=True):
         system.GetInputPort("x").FixValue(c, x)
         system.GetInputPort("tau_applied").FixValue(c, np.ones(N))
         system.set_initial_momentum(c, x)
         c.SetTime(H)
-        _update(system, c)
+        update(system, c)
     for group in range(2):
         np.testing.assert_array_equal(contexts[0].get_discrete_state(group).value(),
                                       contexts[1].get_discrete_state(group).value())
@@ -247,15 +223,15 @@ def test_external_torque_of_three_members_equals_three_sources(kind):
     x = np.random.default_rng(13).uniform(-1, 1, 2 * K * N)
     batched.get_input_port().FixValue(context, x)
     for k, (s, c) in enumerate(zip(singles, contexts, strict=True)):
-        s.get_input_port().FixValue(c, _member_state(x, k))
+        s.get_input_port().FixValue(c, member_state(x, k, K))
     acting = []
     for t in (0.0, 0.05, 0.12, 0.2, 0.26, 0.4, 3.0):
         for c in contexts + [context]:
             c.SetTime(t)
         tau = batched.get_output_port().Eval(context)
         for k, (s, c) in enumerate(zip(singles, contexts, strict=True)):
-            np.testing.assert_array_equal(_member(tau, k), s.get_output_port().Eval(c))
-        acting.append([bool(np.any(_member(tau, k) != 0)) for k in range(K)])
+            np.testing.assert_array_equal(member(tau, k), s.get_output_port().Eval(c))
+        acting.append([bool(np.any(member(tau, k) != 0)) for k in range(K)])
     assert acting[2] == [True, True, False] and acting[-1] == [False, False, True]
 
 
@@ -299,8 +275,8 @@ def test_compensator_of_three_members_equals_three_compensators(law):
             c.SetContinuousState(xi[k])
             s.GetInputPort("e_v").FixValue(c, e_v[k])
             s.GetInputPort("delta_tau").FixValue(c, delta_tau[k])
-            _close(_member(derivatives, k), s.EvalTimeDerivatives(c).CopyToVector())
-            np.testing.assert_array_equal(_member(output, k), s.GetOutputPort("xi").Eval(c))
+            close(member(derivatives, k), s.EvalTimeDerivatives(c).CopyToVector())
+            np.testing.assert_array_equal(member(output, k), s.GetOutputPort("xi").Eval(c))
         assert np.abs(derivatives).max() > 1.0
 
 
