@@ -21,24 +21,12 @@ def _key(scenario) -> tuple:
     return (scenario.final_time, yaml_dump_typed(scenario.simulator))
 
 
-def _batchable(scenario) -> bool:
+def _ensemble_of(configs: list) -> bool:
+    """Whether these DiagramConfigs can be members of one ensemble."""
     from drake_admittance.ensemble.diagram import check_members
 
-    config = scenario.diagram_config()
-    try:  # two members: the checks of what K > 1 members build
-        check_members([config, config])
-    except (ValueError, TypeError, AttributeError):
-        return False
-    return True
-
-
-def _compatible(first, scenario) -> bool:
-    from drake_admittance.ensemble.diagram import check_members
-
-    if _key(first) != _key(scenario):
-        return False
     try:
-        check_members([first.diagram_config(), scenario.diagram_config()])
+        check_members(configs)
     except (ValueError, TypeError, AttributeError):
         return False
     return True
@@ -50,19 +38,22 @@ def group_runs(runs: list, batch: int) -> list[list]:
     if batch <= 1:
         return [[run] for run in runs]
     groups: list[list] = []
-    open_groups: list[list] = []
+    open_groups: list[tuple] = []  # (key, first member's config, group)
     for run in runs:
-        if not _batchable(run.scenario):
+        config = run.scenario.diagram_config()
+        # Two members: the checks of what K > 1 members build.
+        if not _ensemble_of([config, config]):
             groups.append([run])
             continue
-        for group in open_groups:
-            if _compatible(group[0].scenario, run.scenario):
+        key = _key(run.scenario)
+        for entry in open_groups:
+            first_key, first_config, group = entry
+            if first_key == key and _ensemble_of([first_config, config]):
                 group.append(run)
                 if len(group) == batch:
-                    open_groups.remove(group)
+                    open_groups.remove(entry)
                 break
         else:
-            group = [run]
-            groups.append(group)
-            open_groups.append(group)
+            groups.append([run])
+            open_groups.append((key, config, groups[-1]))
     return groups
