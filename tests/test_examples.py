@@ -155,6 +155,19 @@ def test_callbacks_script_times_each_python_callback_of_a_sampled_period():
         "controller law", "observer sample"]
 
 
+def test_state_arithmetic_prints_a_row_per_width():
+    """benchmarks/state_arithmetic.py at a small size: one row per width
+    and the nested case, each a positive time per state per step."""
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "state_arithmetic.py"
+    result = subprocess.run(
+        [sys.executable, str(script), "--states", "50", "--widths", "2", "6", "--repeats", "1"],
+        capture_output=True, text=True, timeout=120, check=True)
+    rows = [line.split("|")[1:-1] for line in result.stdout.splitlines()[3:]]
+    assert [row[0].strip() for row in rows] == ["2", "6", "3 (4 pass-throughs nested)"]
+    assert all(float(row[1]) > 0 for row in rows)
+    assert float(rows[0][2]) == 1.0
+
+
 def test_benchmark_scripts_refuse_bad_arguments_in_one_line():
     benchmarks = Path(__file__).resolve().parents[1] / "benchmarks"
     cases = [
@@ -170,6 +183,7 @@ def test_benchmark_scripts_refuse_bad_arguments_in_one_line():
         (["callbacks.py", "baxter_admittance", "--at", "0.01", "--only", "nope"],
          "--only: no row 'nope' for this scenario"),
         (["run_benchmarks.py", "--only", "nope"], "--only: no shipped scenario named 'nope'"),
+        (["state_arithmetic.py", "--widths", "1", "4"], "--widths: must be at least 2"),
     ]
     for args, message in cases:
         result = subprocess.run([sys.executable, str(benchmarks / args[0]), *args[1:]],
