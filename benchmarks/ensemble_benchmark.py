@@ -8,6 +8,7 @@ reference, measured in the same run.
     python benchmarks/ensemble_benchmark.py --accuracy 4 --mode default --final-time 2
     python benchmarks/ensemble_benchmark.py --profile 16 --final-time 1
     python benchmarks/ensemble_benchmark.py --advance 16 --final-time 0.3   # for callgrind
+    python benchmarks/ensemble_benchmark.py --instructions --final-time 0.3 --sizes 1 16
 
 ``--mode study`` (the default) runs the scenario with ``preset: study``
 (the discrete SAP plant at the control period, per-period weights, the
@@ -39,7 +40,10 @@ and alone. ``--profile K`` runs cProfile over ``AdvanceTo`` and prints
 the calls per control period and the CPU time of the Python functions
 that take the most. ``--advance K`` only builds and advances (the unit for
 ``valgrind --tool=callgrind --collect-atstart=no
---toggle-collect='*Simulator<double>::AdvanceTo*'``).
+--toggle-collect='*Simulator<double>::AdvanceTo*'``). ``--instructions``
+runs the reference and each size under that callgrind command instead of
+timing them, and gives the ratios in instructions, which do not drift
+with the machine (valgrind must be installed; a few minutes per size).
 """
 
 from __future__ import annotations
@@ -47,6 +51,8 @@ from __future__ import annotations
 import argparse
 import copy
 import json
+import re
+import shutil
 import subprocess
 import sys
 import time
@@ -203,6 +209,55 @@ def print_table(result: dict) -> None:
               f"{r['ratio_to_reference']:.2f} | {k1} |")
 
 
+_COLLECT = ("--tool=callgrind", "--collect-atstart=no",
+            "--toggle-collect=*Simulator<double>::AdvanceTo*")
+
+
+def _instructions_in_fresh_process(valgrind: str, kind: str, name: str, K: int,
+                                   final_time: float, mode: str) -> int:
+    """Instructions inside Simulator::AdvanceTo of one measurement, counted
+    by callgrind (the "Collected" line)."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        out = subprocess.run(
+            [valgrind, *_COLLECT, f"--callgrind-out-file={tmp}/callgrind.out",
+             sys.executable, __file__, "--one", kind, "--scenario", name, "--final-time",
+             repr(final_time), "--sizes", str(K), "--mode", mode],
+            check=True, capture_output=True, text=True)
+    counted = re.findall(r"Collected\s*:\s*(\d+)", out.stderr)
+    if not counted:
+        raise RuntimeError(f"valgrind printed no instruction count for {kind} K={K}")
+    return int(counted[-1])
+
+
+def instruction_table(valgrind: str, name: str, sizes: list[int], final_time: float,
+                      mode: str) -> dict:
+    """Instructions of the C++ reference and of each ensemble size: the
+    deterministic form of run_table's ratios."""
+    rows = [("reference", 1)] + [("ensemble", K) for K in sizes]
+    table = []
+    for kind, K in rows:
+        count = _instructions_in_fresh_process(valgrind, kind, name, K, final_time, mode)
+        print(f"{kind} K={K}: {count:,} instructions", file=sys.stderr, flush=True)
+        table.append({"row": kind, "K": K, "instructions": count, "per_member": count / K})
+    reference = table[0]["instructions"]
+    for r in table:
+        r["ratio_to_reference"] = reference / r["per_member"]
+    return {"scenario": name, "mode": mode, "final_time": final_time, "rows": table}
+
+
+def print_instruction_table(result: dict) -> None:
+    print(f"{result['scenario']} in {result['mode']} mode, {result['final_time']:g} s "
+          f"simulated, instructions inside AdvanceTo (callgrind)")
+    print("| row | K | instructions | per member | reference ÷ per member |")
+    print("| --- | --- | --- | --- | --- |")
+    for r in result["rows"]:
+        label = "C++ reference" if r["row"] == "reference" else "ensemble"
+        print(f"| {label} | {r['K']} | {r['instructions']:,} | {r['per_member']:,.0f} | "
+              f"{r['ratio_to_reference']:.2f} |")
+
+
 def _q_logs(handles, context, k: int | None = None) -> np.ndarray:
     x = handles.loggers["x"].FindLog(context).data().T
     if k is None:
@@ -290,6 +345,8 @@ def main(argv=None) -> int:
     parser.add_argument("--out", help="write the table as JSON here")
     parser.add_argument("--profile", type=int, metavar="K")
     parser.add_argument("--advance", type=int, metavar="K")
+    parser.add_argument("--instructions", action="store_true",
+                        help="count instructions with callgrind instead of timing")
     parser.add_argument("--one", choices=("reference", "single", "ensemble"),
                         help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
@@ -308,8 +365,18 @@ def main(argv=None) -> int:
                       args.mode)["cpu_s"]
         print(f"K = {args.advance}: t = {args.final_time:g} s in {cpu:.3f} s CPU")
         return 0
-    result = run_table(args.scenario, args.sizes, args.final_time, args.repeats, args.mode)
-    print_table(result)
+    if args.instructions:
+        valgrind = shutil.which("valgrind")
+        if valgrind is None:
+            parser.error("--instructions: needs valgrind on the PATH "
+                         "(Debian: apt-get install valgrind)")
+        result = instruction_table(valgrind, args.scenario, args.sizes, args.final_time,
+                                   args.mode)
+        print_instruction_table(result)
+    else:
+        result = run_table(args.scenario, args.sizes, args.final_time, args.repeats,
+                           args.mode)
+        print_table(result)
     if args.out:
         Path(args.out).write_text(json.dumps(result, indent=1))
     return 0

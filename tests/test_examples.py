@@ -1,6 +1,7 @@
 """The examples run as a user runs them."""
 
 import json
+import os
 import re
 import subprocess
 import sys
@@ -166,6 +167,34 @@ def test_state_arithmetic_prints_a_row_per_width():
     assert [row[0].strip() for row in rows] == ["2", "6", "3 (4 pass-throughs nested)"]
     assert all(float(row[1]) > 0 for row in rows)
     assert float(rows[0][2]) == 1.0
+
+
+def test_ensemble_benchmark_counts_instructions_with_callgrind(tmp_path):
+    """``--instructions`` runs the reference and each size under valgrind and
+    divides the counts: here a stand-in valgrind that prints callgrind's
+    "Collected" line (200 for the reference, 100 K + 50 for K members)."""
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "ensemble_benchmark.py"
+    fake = tmp_path / "bin" / "valgrind"
+    fake.parent.mkdir()
+    fake.write_text('#!/bin/sh\ncase "$*" in *"--one reference"*) n=200 ;;\n'
+                    '*"--sizes 4"*) n=450 ;; *) n=150 ;; esac\n'
+                    'echo "==1== Collected : $n" >&2\n')
+    fake.chmod(0o755)
+    env = {**os.environ, "PATH": f"{fake.parent}:{os.environ.get('PATH', '')}"}
+    result = subprocess.run([sys.executable, str(script), "--instructions", "--sizes", "1", "4",
+                             "--final-time", "0.01"],
+                            capture_output=True, text=True, timeout=120, env=env, check=True)
+    rows = [line.split("|")[1:-1] for line in result.stdout.splitlines()[3:]]
+    assert [[cell.strip() for cell in row] for row in rows] == [
+        ["C++ reference", "1", "200", "200", "1.00"],
+        ["ensemble", "1", "150", "150", "1.33"],
+        ["ensemble", "4", "450", "112", "1.78"],
+    ]
+    missing = subprocess.run([sys.executable, str(script), "--instructions"],
+                             capture_output=True, text=True, timeout=120,
+                             env={**os.environ, "PATH": str(tmp_path)})
+    assert missing.returncode == 2
+    assert "--instructions: needs valgrind" in missing.stderr.strip().splitlines()[-1]
 
 
 def test_benchmark_scripts_refuse_bad_arguments_in_one_line():
