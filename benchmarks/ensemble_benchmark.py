@@ -25,8 +25,9 @@ on the scenario as shipped, its continuous plant) and to the ensemble of
 K = 1, with the integrator's steps. Every measurement is its own fresh
 process; the rounds alternate reference, single run, K = 1, 4, 16, … and
 each keeps its best of ``--repeats`` (the machine's speed drifts, see
-benchmarks/README.md). The ``single run`` row is the diagram of
-``runs.run.build`` in the same mode.
+benchmarks/README.md); the median over the rounds of each round's ratio
+to the reference of the same round is given too. The ``single
+run`` row is the diagram of ``runs.run.build`` in the same mode.
 
 Member 0 is the scenario as shipped (in the mode); member k > 0 differs
 in its numbers (gains, Θ, K_p, admittance, payload, q0, the external
@@ -172,10 +173,12 @@ def run_table(name: str, sizes: list[int], final_time: float, repeats: int,
     rows = [("reference", 1), ("single", 1)] + [("ensemble", K) for K in sizes]
     best: dict[tuple, float] = {}
     steps: dict[tuple, int | None] = {}
+    times: dict[tuple, list[float]] = {row: [] for row in rows}
     for round_ in range(repeats):
         for kind, K in rows:
             one = _in_fresh_process(kind, name, K, final_time, mode)
             best[(kind, K)] = min(best.get((kind, K), np.inf), one["cpu_s"])
+            times[(kind, K)].append(one["cpu_s"])
             steps[(kind, K)] = one["steps"]
             print(f"round {round_ + 1}: {kind} K={K}: {one['cpu_s']:.3f} s CPU", file=sys.stderr,
                   flush=True)
@@ -183,8 +186,12 @@ def run_table(name: str, sizes: list[int], final_time: float, repeats: int,
     table = []
     for kind, K in rows:
         throughput = K * final_time / best[(kind, K)]
+        # Each round's ratio to the reference of the same round, whose
+        # drift is closest: their median.
+        rounds = [K * t_ref / t for t_ref, t in zip(times[("reference", 1)], times[(kind, K)])]
         table.append({"row": kind, "K": K, "cpu_s": best[(kind, K)], "steps": steps[(kind, K)],
-                      "throughput": throughput, "ratio_to_reference": throughput / reference_rtf})
+                      "throughput": throughput, "ratio_to_reference": throughput / reference_rtf,
+                      "median_round_ratio": float(np.median(rounds))})
     k1 = next(r["throughput"] for r in table if r["row"] == "ensemble" and r["K"] == 1) \
         if 1 in sizes else None
     for r in table:
@@ -198,15 +205,15 @@ def print_table(result: dict) -> None:
           f"simulated, CPU time, best of {result['repeats']}; C++ reference RTF "
           f"{result['reference_rtf']:.2f}")
     print("| row | K | CPU [s] | steps | member-s per CPU-s | ÷ C++ reference | "
-          "÷ ensemble K = 1 |")
-    print("| --- | --- | --- | --- | --- | --- | --- |")
+          "÷ C++ reference, median of rounds | ÷ ensemble K = 1 |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for r in result["rows"]:
         label = {"reference": "C++ reference", "single": f"single run ({result['mode']} mode)",
                  "ensemble": "ensemble"}[r["row"]]
         k1 = f"{r['ratio_to_K1']:.2f}" if r["ratio_to_K1"] is not None else "–"
         steps = "–" if r["steps"] is None else str(r["steps"])
         print(f"| {label} | {r['K']} | {r['cpu_s']:.3f} | {steps} | {r['throughput']:.2f} | "
-              f"{r['ratio_to_reference']:.2f} | {k1} |")
+              f"{r['ratio_to_reference']:.2f} | {r['median_round_ratio']:.2f} | {k1} |")
 
 
 _COLLECT = ("--tool=callgrind", "--collect-atstart=no",

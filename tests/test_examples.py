@@ -169,6 +169,23 @@ def test_state_arithmetic_prints_a_row_per_width():
     assert float(rows[0][2]) == 1.0
 
 
+def test_ensemble_benchmark_table_has_both_ratios():
+    """The timed table at a tiny horizon: every row, each with the best
+    ratio and the median of the rounds' ratios (the reference's both 1)."""
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "ensemble_benchmark.py"
+    result = subprocess.run([sys.executable, str(script), "--final-time", "0.01", "--sizes",
+                             "1", "2", "--repeats", "2"],
+                            capture_output=True, text=True, timeout=300, check=True)
+    lines = result.stdout.splitlines()
+    assert "÷ C++ reference, median of rounds" in lines[1]
+    rows = [[cell.strip() for cell in line.split("|")[1:-1]] for line in lines[3:]]
+    assert [(row[0], row[1]) for row in rows] == [
+        ("C++ reference", "1"), ("single run (study mode)", "1"), ("ensemble", "1"),
+        ("ensemble", "2")]
+    assert rows[0][5] == rows[0][6] == "1.00"
+    assert all(float(row[5]) > 0 and float(row[6]) > 0 for row in rows)
+
+
 def test_ensemble_benchmark_counts_instructions_with_callgrind(tmp_path):
     """``--instructions`` runs the reference and each size under valgrind and
     divides the counts: here a stand-in valgrind that prints callgrind's

@@ -45,7 +45,8 @@ class ZeroObserver:
 
 @dataclass
 class _Builder:
-    """The diagram under construction: Drake's builder, the robot, the
+    """The diagram under construction: the builder (a ``NestingBuilder``
+    over Drake's, see ``diagram.nesting``), the robot, the
     nominal model, the named subsystems so far and the named output ports
     ("wires") that later steps connect and the loggers record (see
     ``signals``).
@@ -58,7 +59,7 @@ class _Builder:
 
     config: Any  # the DiagramConfig being built (members[0] of an ensemble)
     custom: dict[str, LeafSystem]
-    builder: DiagramBuilder
+    builder: Any  # NestingBuilder: DiagramBuilder's AddSystem … Build
     plant: Any  # PlantHandles, or the ensemble plant's EnsemblePlant
     nominal: Any  # NominalModel, or the K-member EnsembleNominalModel
     limits: Any  # (lower, upper), or a list of one per member

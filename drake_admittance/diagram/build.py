@@ -34,7 +34,11 @@ that is not a ControllerBase gets a zero-order hold on its ``tau`` instead.
 
 :func:`build_diagram` runs one step per slot, each adding its systems and
 naming the output ports later steps connect ("wires"); the loggers record
-the wires the signal registry (``signals``) lists.
+the wires the signal registry (``signals``) lists. The systems with
+continuous state that the steps add (the NN controller's weights in the
+default mode) sit at the diagram's top and every other system, the plant
+included, in one sub-diagram ``scheme`` (``nesting``); a diagram with no
+such system is flat.
 """
 
 import copy
@@ -67,6 +71,7 @@ from drake_admittance.diagram.assembly import (
     _Builder,
     add_subsystems,
 )
+from drake_admittance.diagram.nesting import NestingBuilder
 from drake_admittance.diagram.config_checks import check_build_arguments, validate_diagram_config
 from drake_admittance.diagram.realism import (
     initialize_sensors,
@@ -238,7 +243,7 @@ def _start(config: DiagramConfig, custom: dict[str, LeafSystem]) -> _Builder:
     plant = add_robot_plant(builder, config.plant)
     nominal_config = config.nominal_plant if config.nominal_plant is not None else config.plant
     nominal = NominalModel(make_nominal_plant(nominal_config), plant.spec)
-    b = _Builder(config, custom, builder, plant, nominal,
+    b = _Builder(config, custom, NestingBuilder(builder), plant, nominal,
                  joint_position_limits(nominal.plant, plant.spec),
                  plant.plant.get_actuation_input_port(plant.model_instance))
     b.wires["x"] = plant.plant.get_state_output_port(plant.model_instance)

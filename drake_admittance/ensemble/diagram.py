@@ -47,6 +47,7 @@ from drake_admittance.diagram.assembly import (
 )
 from drake_admittance.diagram.build import SLOTS, initial_state
 from drake_admittance.diagram.config_checks import check_build_arguments
+from drake_admittance.diagram.nesting import NestingBuilder
 from drake_admittance.diagram.realism import (
     initialize_sensors,
 )
@@ -244,7 +245,7 @@ def _start(members: list, custom: dict) -> _Builder:
                    np.array([nominal_plant.GetJointByName(j, i).position_upper_limits()[0]
                              for j in names]))
                   for i in member_instances(nominal_plant, K)]
-    b = _Builder(members[0], custom, builder, plant, nominal, limits,
+    b = _Builder(members[0], custom, NestingBuilder(builder), plant, nominal, limits,
                  plant.plant.get_actuation_input_port(), members=members)
     b.wires["x"] = plant.plant.get_state_output_port()
     b.wires["tau_ext"] = plant.tau_ext_output
