@@ -188,7 +188,8 @@ def run_table(name: str, sizes: list[int], final_time: float, repeats: int,
         throughput = K * final_time / best[(kind, K)]
         # Each round's ratio to the reference of the same round, whose
         # drift is closest: their median.
-        rounds = [K * t_ref / t for t_ref, t in zip(times[("reference", 1)], times[(kind, K)])]
+        rounds = [K * t_ref / t
+                  for t_ref, t in zip(times[("reference", 1)], times[(kind, K)], strict=True)]
         table.append({"row": kind, "K": K, "cpu_s": best[(kind, K)], "steps": steps[(kind, K)],
                       "throughput": throughput, "ratio_to_reference": throughput / reference_rtf,
                       "median_round_ratio": float(np.median(rounds))})

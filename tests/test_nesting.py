@@ -90,7 +90,7 @@ def test_a_shipped_scenario_nested_equals_it_flat(monkeypatch, override, top):
     assert SCHEME not in [s.get_name() for s in flat.diagram.GetSystems()]
     # The continuous state in the flat order: [q, v of the plant, the weights].
     contexts = [h.diagram.CreateDefaultContext() for h in (nested, flat)]
-    for handles, context in zip((nested, flat), contexts):
+    for handles, context in zip((nested, flat), contexts, strict=True):
         handles.initialize(context)
     np.testing.assert_array_equal(*(c.get_continuous_state_vector().CopyToVector()
                                     for c in contexts))

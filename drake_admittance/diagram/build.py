@@ -71,8 +71,8 @@ from drake_admittance.diagram.assembly import (
     _Builder,
     add_subsystems,
 )
-from drake_admittance.diagram.nesting import NestingBuilder
 from drake_admittance.diagram.config_checks import check_build_arguments, validate_diagram_config
+from drake_admittance.diagram.nesting import NestingBuilder
 from drake_admittance.diagram.realism import (
     initialize_sensors,
 )
