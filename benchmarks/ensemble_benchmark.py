@@ -159,11 +159,15 @@ def measure(kind: str, name: str, K: int, final_time: float, mode: str) -> dict:
     return {"cpu_s": cpu, "members": K, "steps": steps}
 
 
+def _one_command(kind: str, name: str, K: int, final_time: float, mode: str) -> list[str]:
+    """This script measuring one row (``--one``) in a fresh process."""
+    return [sys.executable, __file__, "--one", kind, "--scenario", name, "--final-time",
+            repr(final_time), "--sizes", str(K), "--mode", mode]
+
+
 def _in_fresh_process(kind: str, name: str, K: int, final_time: float, mode: str) -> dict:
-    out = subprocess.run(
-        [sys.executable, __file__, "--one", kind, "--scenario", name, "--final-time",
-         repr(final_time), "--sizes", str(K), "--mode", mode],
-        check=True, capture_output=True, text=True).stdout
+    out = subprocess.run(_one_command(kind, name, K, final_time, mode),
+                         check=True, capture_output=True, text=True).stdout
     return json.loads(out.strip().splitlines()[-1])
 
 
@@ -230,8 +234,7 @@ def _instructions_in_fresh_process(valgrind: str, kind: str, name: str, K: int,
     with tempfile.TemporaryDirectory() as tmp:
         out = subprocess.run(
             [valgrind, *_COLLECT, f"--callgrind-out-file={tmp}/callgrind.out",
-             sys.executable, __file__, "--one", kind, "--scenario", name, "--final-time",
-             repr(final_time), "--sizes", str(K), "--mode", mode],
+             *_one_command(kind, name, K, final_time, mode)],
             check=True, capture_output=True, text=True)
     counted = re.findall(r"Collected\s*:\s*(\d+)", out.stderr)
     if not counted:
