@@ -156,6 +156,13 @@ def test_callbacks_script_times_each_python_callback_of_a_sampled_period():
         "controller law", "observer sample"]
 
 
+def _table_rows(text: str) -> list[list[str]]:
+    """The cells of a printed markdown table's body rows (after the | --- | line)."""
+    lines = text.splitlines()
+    body = lines[next(i for i, line in enumerate(lines) if line.startswith("| ---")) + 1:]
+    return [[cell.strip() for cell in line.split("|")[1:-1]] for line in body]
+
+
 def test_state_arithmetic_prints_a_row_per_width():
     """benchmarks/state_arithmetic.py at a small size: one row per width
     and the nested case, each a positive time per state per step."""
@@ -163,8 +170,8 @@ def test_state_arithmetic_prints_a_row_per_width():
     result = subprocess.run(
         [sys.executable, str(script), "--states", "50", "--widths", "2", "6", "--repeats", "1"],
         capture_output=True, text=True, timeout=120, check=True)
-    rows = [line.split("|")[1:-1] for line in result.stdout.splitlines()[3:]]
-    assert [row[0].strip() for row in rows] == ["2", "6", "3 (4 pass-throughs nested)"]
+    rows = _table_rows(result.stdout)
+    assert [row[0] for row in rows] == ["2", "6", "3 (4 pass-throughs nested)"]
     assert all(float(row[1]) > 0 for row in rows)
     assert float(rows[0][2]) == 1.0
 
@@ -176,9 +183,8 @@ def test_ensemble_benchmark_table_has_both_ratios():
     result = subprocess.run([sys.executable, str(script), "--final-time", "0.01", "--sizes",
                              "1", "2", "--repeats", "2"],
                             capture_output=True, text=True, timeout=300, check=True)
-    lines = result.stdout.splitlines()
-    assert "÷ C++ reference, median of rounds" in lines[1]
-    rows = [[cell.strip() for cell in line.split("|")[1:-1]] for line in lines[3:]]
+    assert "÷ C++ reference, median of rounds" in result.stdout.splitlines()[1]
+    rows = _table_rows(result.stdout)
     assert [(row[0], row[1]) for row in rows] == [
         ("C++ reference", "1"), ("single run (study mode)", "1"), ("ensemble", "1"),
         ("ensemble", "2")]
@@ -201,8 +207,7 @@ def test_ensemble_benchmark_counts_instructions_with_callgrind(tmp_path):
     result = subprocess.run([sys.executable, str(script), "--instructions", "--sizes", "1", "4",
                              "--final-time", "0.01"],
                             capture_output=True, text=True, timeout=120, env=env, check=True)
-    rows = [line.split("|")[1:-1] for line in result.stdout.splitlines()[3:]]
-    assert [[cell.strip() for cell in row] for row in rows] == [
+    assert _table_rows(result.stdout) == [
         ["C++ reference", "1", "200", "200", "1.00"],
         ["ensemble", "1", "150", "150", "1.33"],
         ["ensemble", "4", "450", "112", "1.78"],
