@@ -318,7 +318,9 @@ def test_ctrl_c_in_compare_cancels_the_members_not_finished(tmp_path):
     proc = subprocess.Popen(
         [sys.executable, "-m", "drake_admittance.cli", "compare",
          "planar_saturation_comparison", "--comparison", "planar_saturation",
-         "--scenario-text", "{final_time: 1.5}", "--workers", "1", "--out", str(out)],
+         # Members of 2–4 s of CPU each, so that the second is still running
+         # when the interrupt comes a second after the first is delivered.
+         "--scenario-text", "{final_time: 15.0}", "--workers", "1", "--out", str(out)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 240
     while time.monotonic() < deadline and proc.poll() is None:
